@@ -1,0 +1,39 @@
+"""The real robots: MJX hopper, halfcheetah, walker2d, ant and humanoid.
+
+Installed as ``zsl_jax.envs`` (the top-level name ``envs`` belongs to another
+PyPI distribution)::
+
+  from zsl_jax import envs
+  env = envs.make('ant', task='walk')      # a brax Env, pure reset/step
+  spec = envs.sensor_spec('ant')           # names every observation column
+"""
+
+from zsl_jax.envs.mjx_env import RobotEnv, load_model
+from zsl_jax.envs.robots import ROBOTS, RobotConfig, get_robot
+from zsl_jax.envs.sensors import SensorSpec
+from zsl_jax.envs.tasks import (TASKS, TaskContext, fallen, get_task,
+                                register_task, reward_and_done)
+
+
+def make(robot: str, task: str = 'walk', **kwargs) -> RobotEnv:
+  """Builds a robot's real env for a task.
+
+  Args:
+    robot: one of ``ROBOTS``.
+    task: one of ``TASKS``.
+    **kwargs: passed to :class:`RobotEnv` (e.g. ``n_frames``).
+
+  Returns:
+    A brax ``Env`` whose observation is the sensor state.
+  """
+  return RobotEnv(robot, task=task, **kwargs)
+
+
+def sensor_spec(robot: str) -> SensorSpec:
+  """The names of every dimension of ``robot``'s sensor state."""
+  return load_model(get_robot(robot))[2].spec
+
+
+__all__ = ['ROBOTS', 'TASKS', 'RobotConfig', 'RobotEnv', 'SensorSpec',
+           'TaskContext', 'fallen', 'get_robot', 'get_task', 'make',
+           'register_task', 'reward_and_done', 'sensor_spec']

@@ -1,0 +1,467 @@
+"""Random-rollout datasets: the robot moves at random, we record what it feels.
+
+``collect`` steps ``num_envs`` copies of a robot in ``vmap``, with ``lax.scan``
+over time, uniform random actions in [-1, 1] and an automatic reset when an
+episode ends (a fall, or the robot's episode length). The result is a
+:class:`Dataset` of per-env streams; every (S_t, A_t, S_{t+1}) tuple and every
+length-n window that does not cross a reset can be drawn from it.
+
+Datasets save to one ``.npz`` file (no pickle) with their metadata, and load
+back with checks that give a clear error for a truncated file, another robot
+or another sensor layout.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import math
+import os
+import tempfile
+import time
+import zipfile
+from typing import Any, Callable
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+FORMAT = 'zsl_jax.dataset/1'
+_ARRAYS = ('obs', 'actions', 'next_obs', 'dones', 'terminated')
+
+
+@dataclasses.dataclass(frozen=True)
+class Dataset:
+  """Random-rollout trajectories of one robot.
+
+  Row ``e`` is env ``e``'s stream of ``T`` transitions. Where ``dones[e, t]``
+  is set, the episode ended after transition ``t`` and ``obs[e, t + 1]`` is a
+  fresh reset; otherwise ``obs[e, t + 1] == next_obs[e, t]``.
+
+  Attributes:
+    obs: [E, T, D] float32 sensor state S_t.
+    actions: [E, T, A] float32 action A_t in [-1, 1].
+    next_obs: [E, T, D] float32 sensor state S_{t+1} that A_t led to.
+    dones: [E, T] bool, the episode ended after this transition.
+    terminated: [E, T] bool, it ended by a fall (not by the time limit).
+    meta: robot, sensor names, seed, counts, versions (JSON-serialisable).
+  """
+
+  obs: np.ndarray
+  actions: np.ndarray
+  next_obs: np.ndarray
+  dones: np.ndarray
+  terminated: np.ndarray
+  meta: dict[str, Any]
+
+  # -- sizes ------------------------------------------------------------------
+  @property
+  def robot(self) -> str:
+    return self.meta['robot']
+
+  @property
+  def sensor_names(self) -> tuple[str, ...]:
+    return tuple(self.meta['sensor_names'])
+
+  @property
+  def num_envs(self) -> int:
+    return self.obs.shape[0]
+
+  @property
+  def steps_per_env(self) -> int:
+    return self.obs.shape[1]
+
+  @property
+  def num_tuples(self) -> int:
+    return self.num_envs * self.steps_per_env
+
+  @property
+  def num_episodes(self) -> int:
+    """Episodes begun in the data (finished ones plus each row's last)."""
+    return int(self.dones[:, :-1].sum()) + self.num_envs
+
+  @property
+  def state_size(self) -> int:
+    return self.obs.shape[-1]
+
+  @property
+  def action_size(self) -> int:
+    return self.actions.shape[-1]
+
+  # -- sampling ---------------------------------------------------------------
+  def tuples(self) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """All (S_t [N, D], A_t [N, A], S_{t+1} [N, D]) tuples, N = E * T."""
+    d, a = self.state_size, self.action_size
+    return (self.obs.reshape(-1, d), self.actions.reshape(-1, a),
+            self.next_obs.reshape(-1, d))
+
+  def window_starts(self, n: int = 100) -> np.ndarray:
+    """Every (env, t) where n transitions from t stay in one episode.
+
+    A window of transitions t .. t + n - 1 may end an episode at its last
+    transition (its target ``next_obs`` is still that episode's), but no
+    earlier one.
+
+    Args:
+      n: window length in transitions.
+
+    Returns:
+      [M, 2] int32 array of (env, t) starts, in row-major order.
+    """
+    if n < 1:
+      raise ValueError(f'window length must be positive, got {n}')
+    e, t = self.dones.shape
+    if n > t:
+      return np.zeros((0, 2), np.int32)
+    # ends[e, t] = number of episode ends among transitions < t.
+    ends = np.concatenate(
+        [np.zeros((e, 1), np.int64), np.cumsum(self.dones, axis=1)], axis=1)
+    starts = np.arange(t - n + 1)
+    inside = ends[:, starts + n - 1] - ends[:, starts] == 0
+    env_idx, t_idx = np.nonzero(inside)
+    return np.stack([env_idx, t_idx], axis=1).astype(np.int32)
+
+  def windows(self, starts: np.ndarray, n: int = 100):
+    """Gathers windows (numpy); see :func:`gather_windows` for the jax one.
+
+    Args:
+      starts: [B, 2] (env, t) starts from :meth:`window_starts`.
+      n: window length.
+
+    Returns:
+      (states0 [B, D], actions [B, n, A], targets [B, n, D]).
+    """
+    out = gather_windows(self.obs, self.actions, self.next_obs,
+                         jnp.asarray(starts), n)
+    return tuple(np.asarray(x) for x in out)
+
+  def split(self, num_val_envs: int | None = None, *, val_fraction: float =
+            0.05, seed: int = 0) -> tuple['Dataset', 'Dataset']:
+    """Splits by trajectory: whole env streams go to train or validation.
+
+    No episode is shared between the two parts, so validation windows are
+    unseen trajectories.
+
+    Args:
+      num_val_envs: rows for validation; default ``round(val_fraction * E)``,
+        at least 1.
+      val_fraction: used when ``num_val_envs`` is None.
+      seed: which rows go to validation.
+
+    Returns:
+      (train, validation) datasets.
+    """
+    if self.num_envs < 2:
+      raise ValueError('a split needs at least 2 envs (rows) in the dataset')
+    if num_val_envs is None:
+      num_val_envs = max(1, int(round(val_fraction * self.num_envs)))
+    if not 0 < num_val_envs < self.num_envs:
+      raise ValueError(
+          f'num_val_envs must be in [1, {self.num_envs - 1}], got '
+          f'{num_val_envs}')
+    perm = np.random.default_rng(seed).permutation(self.num_envs)
+    val_rows, train_rows = np.sort(perm[:num_val_envs]), np.sort(
+        perm[num_val_envs:])
+    return self.select(train_rows, 'train'), self.select(val_rows, 'val')
+
+  def select(self, rows: np.ndarray, part: str | None = None) -> 'Dataset':
+    """The dataset of some env rows only."""
+    meta = dict(self.meta, num_envs=len(rows),
+                num_tuples=len(rows) * self.steps_per_env)
+    if part is not None:
+      meta['part'] = part
+    return Dataset(*(getattr(self, k)[rows] for k in _ARRAYS), meta=meta)
+
+  def fingerprint(self) -> str:
+    """A short hash of the data, to tie a model checkpoint to its dataset."""
+    import hashlib
+    h = hashlib.sha256()
+    for k in _ARRAYS:
+      h.update(np.ascontiguousarray(getattr(self, k)).tobytes())
+    return h.hexdigest()[:16]
+
+  # -- files ------------------------------------------------------------------
+  def save(self, path: str, *, force: bool = False) -> str:
+    """Writes one ``.npz`` file atomically (no half-written file on Ctrl-C).
+
+    Args:
+      path: output file; ``.npz`` is appended if missing.
+      force: overwrite an existing file.
+
+    Returns:
+      The path written.
+    """
+    if not path.endswith('.npz'):
+      path += '.npz'
+    if os.path.exists(path) and not force:
+      raise FileExistsError(f'{path} exists; pass force=True (--force) to '
+                            'overwrite it')
+    folder = os.path.dirname(os.path.abspath(path))
+    os.makedirs(folder, exist_ok=True)
+    meta = dict(self.meta, format=FORMAT)
+    fd, tmp = tempfile.mkstemp(suffix='.npz.tmp', dir=folder)
+    try:
+      with os.fdopen(fd, 'wb') as f:
+        np.savez(f, meta=np.array(json.dumps(meta)),
+                 **{k: getattr(self, k) for k in _ARRAYS})
+      os.replace(tmp, path)
+    except BaseException:
+      if os.path.exists(tmp):
+        os.unlink(tmp)
+      raise
+    return path
+
+
+def gather_windows(obs, actions, next_obs, starts, n: int):
+  """Pure-jax window gather, usable inside a jitted training step.
+
+  Args:
+    obs: [E, T, D] states.
+    actions: [E, T, A] actions.
+    next_obs: [E, T, D] next states.
+    starts: [B, 2] int (env, t) starts.
+    n: window length (static).
+
+  Returns:
+    (states0 [B, D], actions [B, n, A], targets [B, n, D]).
+  """
+  obs, actions, next_obs = (jnp.asarray(x) for x in (obs, actions, next_obs))
+
+  def one(start):
+    e, t = start[0], start[1]
+    s0 = obs[e, t]
+    acts = jax.lax.dynamic_slice_in_dim(actions[e], t, n, axis=0)
+    targets = jax.lax.dynamic_slice_in_dim(next_obs[e], t, n, axis=0)
+    return s0, acts, targets
+
+  return jax.vmap(one)(jnp.asarray(starts))
+
+
+def load(path: str, *, robot: str | None = None) -> Dataset:
+  """Loads a dataset and checks it.
+
+  Args:
+    path: a file written by :meth:`Dataset.save`.
+    robot: if given, the robot the data must be of.
+
+  Returns:
+    The dataset.
+
+  Raises:
+    FileNotFoundError: no such file.
+    ValueError: the file is truncated or not a dataset, is of another robot,
+      or its sensor layout differs from this version's robot.
+  """
+  if not os.path.exists(path):
+    raise FileNotFoundError(f'no dataset at {path}')
+  try:
+    with np.load(path, allow_pickle=False) as f:
+      missing = [k for k in ('meta',) + _ARRAYS if k not in f.files]
+      if missing:
+        raise ValueError(f'{path} is not a zsl_jax dataset (missing '
+                         f'{", ".join(missing)})')
+      meta = json.loads(str(f['meta']))
+      arrays = {k: f[k] for k in _ARRAYS}
+  except (zipfile.BadZipFile, EOFError, OSError, json.JSONDecodeError) as e:
+    raise ValueError(f'{path} is truncated or corrupt ({e})') from None
+  if meta.get('format') != FORMAT:
+    raise ValueError(f'{path} has format {meta.get("format")!r}; expected '
+                     f'{FORMAT!r}')
+  ds = Dataset(**arrays, meta=meta)
+  _check(ds, path, robot)
+  return ds
+
+
+def _check(ds: Dataset, path: str, robot: str | None) -> None:
+  from zsl_jax import envs
+  if robot is not None and ds.robot != robot:
+    raise ValueError(f'{path} holds {ds.robot} data, not {robot}')
+  if ds.robot not in envs.ROBOTS:
+    raise ValueError(f'{path} is of unknown robot {ds.robot!r}')
+  spec = envs.sensor_spec(ds.robot)
+  if ds.sensor_names != spec.names:
+    raise ValueError(
+        f'{path} has sensor layout {list(ds.sensor_names)}, but {ds.robot} '
+        f'now has {list(spec.names)}; collect the data again')
+  e, t, d = ds.obs.shape
+  shapes = {'actions': (e, t, ds.meta['action_size']), 'next_obs': (e, t, d),
+            'dones': (e, t), 'terminated': (e, t)}
+  for k, shape in shapes.items():
+    if getattr(ds, k).shape != shape:
+      raise ValueError(f'{path}: {k} has shape {getattr(ds, k).shape}, '
+                       f'expected {shape}')
+  if d != spec.size:
+    raise ValueError(f'{path}: states have {d} dims, {ds.robot} has '
+                     f'{spec.size}')
+
+
+def versions() -> dict[str, str]:
+  """Versions of the packages that shape the data."""
+  from importlib import metadata
+  out = {}
+  for name in ('zsl-jax', 'jax', 'jaxlib', 'mujoco', 'mujoco-mjx', 'brax'):
+    try:
+      out[name] = metadata.version(name)
+    except metadata.PackageNotFoundError:
+      out[name] = 'not installed'
+  return out
+
+
+def make_collect_fn(env, num_envs: int, block: int, reset_every: int):
+  """Builds a jitted function that advances ``num_envs`` envs ``block`` steps.
+
+  Random actions, auto-reset on termination or time limit. Fresh reset states
+  are drawn once every ``reset_every`` steps (an MJX reset costs about a
+  physics step, so drawing one every step would cost up to a fifth of the
+  rollout); an env that ends twice within one such stretch starts from the
+  same fresh state twice, which is harmless for a random dataset.
+
+  Args:
+    env: a robot env (brax contract, unbatched).
+    num_envs: E.
+    block: steps per call; a multiple of ``reset_every``.
+    reset_every: steps between fresh reset draws.
+
+  Returns:
+    ``fn(state, t, rng) -> (state, t, record)`` with ``record`` a dict of
+    [E, block, ...] arrays; ``t`` is each env's step count in its episode.
+  """
+  episode_length = env.episode_length
+  reset = jax.vmap(env.reset)
+  step = jax.vmap(env.step)
+  num_chunks = block // reset_every
+
+  def one_step(carry, key):
+    state, t, fresh = carry
+    action = jax.random.uniform(key, (num_envs, env.action_size),
+                                minval=-1.0, maxval=1.0)
+    nxt = step(state, action)
+    t = t + 1
+    terminated = nxt.done > 0
+    done = terminated | (t >= episode_length)
+    record = {'obs': state.obs, 'actions': action, 'next_obs': nxt.obs,
+              'dones': done, 'terminated': terminated}
+
+    def pick(new, old):
+      mask = done.reshape(done.shape + (1,) * (old.ndim - 1))
+      return jnp.where(mask, new, old)
+
+    state = jax.tree_util.tree_map(pick, fresh, nxt)
+    return (state, jnp.where(done, 0, t), fresh), record
+
+  def chunk(carry, key):
+    state, t = carry
+    key_reset, key_steps = jax.random.split(key)
+    fresh = reset(jax.random.split(key_reset, num_envs))
+    (state, t, _), record = jax.lax.scan(
+        one_step, (state, t, fresh), jax.random.split(key_steps, reset_every))
+    return (state, t), record
+
+  @jax.jit
+  def fn(state, t, rng):
+    (state, t), record = jax.lax.scan(chunk, (state, t),
+                                      jax.random.split(rng, num_chunks))
+    # [chunks, reset_every, E, ...] -> [E, block, ...]
+    record = jax.tree_util.tree_map(
+        lambda x: jnp.moveaxis(x.reshape((block,) + x.shape[2:]), 0, 1),
+        record)
+    return state, t, record
+
+  return fn
+
+
+def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
+            block: int = 100, reset_every: int = 10,
+            progress: bool | Callable[[int, int], None] = False,
+            **env_kwargs) -> Dataset:
+  """Collects random-action rollouts of a robot.
+
+  Args:
+    robot: robot name.
+    num_steps: total transitions wanted; rounded up to a whole number of
+      ``reset_every`` steps per env.
+    num_envs: envs stepped in parallel (the rows of the dataset).
+    seed: random seed (reset noise and actions).
+    block: steps per jitted call; a progress update follows each call.
+    reset_every: steps between fresh reset draws (see make_collect_fn).
+    progress: True for a tqdm bar, or a callable ``(done_steps, total)``.
+    **env_kwargs: passed to ``envs.make`` (e.g. ``n_frames``).
+
+  Returns:
+    The dataset, with ``E = num_envs`` rows of ``T >= num_steps / E`` steps.
+  """
+  from zsl_jax import envs
+  for name, value in (('num_steps', num_steps), ('num_envs', num_envs),
+                      ('block', block), ('reset_every', reset_every)):
+    if not isinstance(value, (int, np.integer)) or value <= 0:
+      raise ValueError(f'{name} must be a positive integer, got {value!r}')
+  env = envs.make(robot, task='walk', **env_kwargs)  # walk: falls end episodes
+  steps_per_env = math.ceil(num_steps / num_envs / reset_every) * reset_every
+  block = min(max(reset_every, block // reset_every * reset_every),
+              steps_per_env)
+  fn = make_collect_fn(env, num_envs, block, reset_every)
+
+  rng = jax.random.PRNGKey(seed)
+  rng, key = jax.random.split(rng)
+  state = jax.jit(jax.vmap(env.reset))(jax.random.split(key, num_envs))
+  t = jnp.zeros((num_envs,), jnp.int32)
+  bar = None
+  if progress is True:
+    from tqdm.auto import tqdm
+    bar = tqdm(total=steps_per_env * num_envs, unit='step', unit_scale=True,
+               desc=f'collect {robot}')
+  records, done_steps, start = [], 0, time.perf_counter()
+  for i in range(math.ceil(steps_per_env / block)):
+    state, t, record = fn(state, t, jax.random.fold_in(rng, i))
+    records.append(jax.device_get(record))
+    done_steps += block * num_envs
+    if bar is not None:
+      bar.update(block * num_envs)
+    elif callable(progress):
+      progress(min(done_steps, steps_per_env * num_envs),
+               steps_per_env * num_envs)
+  if bar is not None:
+    bar.close()
+  seconds = time.perf_counter() - start
+  arrays = {k: np.concatenate([r[k] for r in records], axis=1)[:, :steps_per_env]
+            for k in _ARRAYS}
+  arrays['obs'] = arrays['obs'].astype(np.float32)
+  arrays['next_obs'] = arrays['next_obs'].astype(np.float32)
+  arrays['actions'] = arrays['actions'].astype(np.float32)
+  meta = {
+      'robot': env.robot.name, 'sensor_names': list(env.spec.names),
+      'action_size': env.action_size, 'seed': int(seed),
+      'num_envs': int(num_envs), 'steps_per_env': int(steps_per_env),
+      'num_tuples': int(num_envs * steps_per_env), 'dt': env.dt,
+      'episode_length': env.episode_length, 'n_frames': env.robot.n_frames,
+      'termination': 'falls and time limit', 'reset_every': reset_every,
+      'collect_seconds': seconds, 'versions': versions(),
+  }
+  return Dataset(**arrays, meta=meta)
+
+
+def window_mask(dones, starts, n: int):
+  """Which steps of each window belong to the window's first episode.
+
+  For windows allowed to run past an episode's end (robots whose random
+  episodes are shorter than n), step i is valid up to and including the first
+  done transition; later steps belong to the next episode and must be masked
+  out of a sequence loss.
+
+  Args:
+    dones: [E, T] bool episode-end flags.
+    starts: [B, 2] int (env, t) starts with t + n <= T.
+    n: window length (static).
+
+  Returns:
+    [B, n] bool mask.
+  """
+  dones = jnp.asarray(dones)
+
+  def one(start):
+    d = jax.lax.dynamic_slice_in_dim(dones[start[0]], start[1], n, axis=0)
+    # Ends strictly before step i: step i is valid while that count is 0.
+    before = jnp.cumsum(d) - d
+    return before == 0
+
+  return jax.vmap(one)(jnp.asarray(starts))

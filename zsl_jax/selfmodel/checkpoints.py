@@ -1,0 +1,131 @@
+"""Orbax checkpoints: the trained model, and the state of a fit to resume.
+
+A fit's ``out_dir`` holds::
+
+  out_dir/train/<epoch>/   CheckpointManager steps: params, optimizer state,
+                           best params, normaliser, linear baseline, rng and
+                           a JSON record (configs, epoch, step, early-stop
+                           state, history, dataset fingerprints)
+  out_dir/selfmodel/       the final model (best params), by save_model
+
+``load_model(out_dir)`` reads ``selfmodel/`` and, if a fit was interrupted
+before writing it, the best params of the latest training checkpoint.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import orbax.checkpoint as ocp
+
+MODEL_DIR = 'selfmodel'
+TRAIN_DIR = 'train'
+FORMAT = 'zsl_jax.selfmodel/1'
+
+
+def _abs(path: str) -> str:
+  return os.path.abspath(os.path.expanduser(path))
+
+
+def save_model(path: str, model) -> str:
+  """Writes ``model`` to ``path/selfmodel`` (replacing an older one)."""
+  folder = os.path.join(_abs(path), MODEL_DIR)
+  os.makedirs(_abs(path), exist_ok=True)
+  arrays = {'params': model.params, 'normalizer': model.normalizer}
+  if model.linear is not None:
+    arrays['linear'] = model.linear
+  meta = {'format': FORMAT, 'config': model.config.to_dict(),
+          'has_linear': model.linear is not None}
+  with ocp.Checkpointer(ocp.CompositeCheckpointHandler()) as ckptr:
+    ckptr.save(folder, args=ocp.args.Composite(
+        arrays=ocp.args.StandardSave(arrays), meta=ocp.args.JsonSave(meta)),
+               force=True)
+  return folder
+
+
+def load_model(path: str):
+  """Loads a model saved by :func:`save_model`, or by a fit in ``path``."""
+  from zsl_jax.selfmodel.model import SelfModel, SelfModelConfig
+  path = _abs(path)
+  folder = os.path.join(path, MODEL_DIR)
+  if os.path.basename(path) == MODEL_DIR and not os.path.isdir(folder):
+    folder = path
+  if not os.path.isdir(folder):
+    if os.path.isdir(os.path.join(path, TRAIN_DIR)):
+      return load_training_model(path)
+    raise FileNotFoundError(f'no self-model at {path} (no {MODEL_DIR}/ or '
+                            f'{TRAIN_DIR}/ folder)')
+  with ocp.Checkpointer(ocp.CompositeCheckpointHandler()) as ckptr:
+    meta = ckptr.restore(folder, args=ocp.args.Composite(
+        meta=ocp.args.JsonRestore()))['meta']
+    if meta.get('format') != FORMAT:
+      raise ValueError(f'{folder} is not a zsl_jax self-model (format '
+                       f'{meta.get("format")!r})')
+    config = SelfModelConfig.from_dict(meta['config'])
+    template = SelfModel.create(config, jax.random.PRNGKey(0))
+    arrays = {'params': template.params, 'normalizer': template.normalizer}
+    if meta['has_linear']:
+      d, a = config.state_size, config.action_size
+      arrays['linear'] = jnp.zeros((d + a + 1, d), jnp.float32)
+    out = ckptr.restore(folder, args=ocp.args.Composite(
+        arrays=ocp.args.StandardRestore(arrays)))['arrays']
+  return SelfModel(params=out['params'], normalizer=out['normalizer'],
+                   linear=out.get('linear'), config=config)
+
+
+def manager(out_dir: str, max_to_keep: int = 2) -> ocp.CheckpointManager:
+  """The CheckpointManager of a fit's training state (synchronous saves, so
+  a checkpoint on disk is complete once ``save`` returns)."""
+  return ocp.CheckpointManager(
+      os.path.join(_abs(out_dir), TRAIN_DIR),
+      options=ocp.CheckpointManagerOptions(
+          max_to_keep=max_to_keep, create=True,
+          enable_async_checkpointing=False))
+
+
+def save_training(mngr: ocp.CheckpointManager, epoch: int,
+                  state: dict[str, Any], record: dict[str, Any]) -> None:
+  """Saves the training state after ``epoch`` epochs."""
+  mngr.save(epoch, args=ocp.args.Composite(
+      state=ocp.args.StandardSave(state), record=ocp.args.JsonSave(record)))
+  mngr.wait_until_finished()
+
+
+def read_record(mngr: ocp.CheckpointManager) -> tuple[int | None, dict | None]:
+  """(latest epoch, its JSON record), or (None, None) if no checkpoint."""
+  step = mngr.latest_step()
+  if step is None:
+    return None, None
+  record = mngr.restore(step, args=ocp.args.Composite(
+      record=ocp.args.JsonRestore()))['record']
+  return step, record
+
+
+def restore_training(mngr: ocp.CheckpointManager, step: int,
+                     template: dict[str, Any]) -> dict[str, Any]:
+  """The training state of a step, in the structure of ``template``."""
+  return mngr.restore(step, args=ocp.args.Composite(
+      state=ocp.args.StandardRestore(template)))['state']
+
+
+def load_training_model(out_dir: str):
+  """The best model so far of a (perhaps interrupted) fit in ``out_dir``."""
+  from zsl_jax.selfmodel.model import SelfModel, SelfModelConfig
+  from zsl_jax.selfmodel.training import FitConfig, initial_state
+  mngr = manager(out_dir)
+  try:
+    step, record = read_record(mngr)
+    if step is None:
+      raise FileNotFoundError(f'no checkpoint in {out_dir}/{TRAIN_DIR}')
+    config = SelfModelConfig.from_dict(record['model_config'])
+    fit_config = FitConfig.from_dict(record['fit_config'])
+    template = initial_state(config, fit_config)
+    state = restore_training(mngr, step, template)
+  finally:
+    mngr.close()
+  return SelfModel(params=state['best_params'], normalizer=state['normalizer'],
+                   linear=state['linear'], config=config)

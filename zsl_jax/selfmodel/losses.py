@@ -1,0 +1,93 @@
+"""The paper's three losses, pure functions of (params, batch).
+
+All are MSE on normalised states:
+
+* ``recon``: the decoded corrector hidden state (from the null hidden state)
+  vs the state it observed, S_t.
+* ``single``: one predictor step from that hidden state vs S_{t+1}.
+* ``seq``: the open-loop predictions S_{t+1..t+n} of one corrector step on
+  S_t and n predictor steps, averaged over the window's valid steps.
+
+``recon`` and ``single`` are taken at every valid step of each window (they
+cost one GRU step per tuple, as ``seq`` does), so all three see the same
+tuples. The total is their average.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+
+from zsl_jax.selfmodel.model import (SelfModelConfig, imagine_n, observe_n,
+                                     predict_n, reconstruct_n)
+from zsl_jax.selfmodel.normalizer import Normalizer
+
+Batch = dict[str, jax.Array]
+
+
+def normalize_batch(normalizer: Normalizer, states0, actions, targets, mask
+                    ) -> Batch:
+  """A batch of windows in the form the losses take.
+
+  Args:
+    normalizer: state statistics.
+    states0: [B, D] raw S_t.
+    actions: [B, n, A] A_t..A_{t+n-1}.
+    targets: [B, n, D] raw S_{t+1}..S_{t+n}.
+    mask: [B, n] bool, step valid (before or at the first episode end).
+
+  Returns:
+    dict with normalised ``states0``, ``targets``, and ``actions``, ``mask``
+    (float32).
+  """
+  return {'states0': normalizer.normalize(states0),
+          'actions': actions.astype(jnp.float32),
+          'targets': normalizer.normalize(targets),
+          'mask': mask.astype(jnp.float32)}
+
+
+def _masked_mean(err: jax.Array, mask: jax.Array) -> jax.Array:
+  """err [B, n, D], mask [B, n] -> mean over valid steps and dims."""
+  per_step = jnp.mean(err, axis=-1)
+  return jnp.sum(per_step * mask) / jnp.maximum(jnp.sum(mask), 1.0)
+
+
+def selfmodel_loss(params, batch: Batch, *, config: SelfModelConfig,
+                   normalizer: Normalizer) -> tuple[jax.Array, dict[str, Any]]:
+  """Average of L_recon, L_single and L_seq.
+
+  Args:
+    params: network params.
+    batch: from :func:`normalize_batch`: states0 [B, D], actions [B, n, A],
+      targets [B, n, D], mask [B, n].
+    config: model config (static).
+    normalizer: statistics (the change scale when predicting changes).
+
+  Returns:
+    (total loss, metrics dict of scalars: loss, recon, single, seq).
+  """
+  s0, actions = batch['states0'], batch['actions']
+  targets, mask = batch['targets'], batch['mask']
+  # S_t at every step of the window: S_t, then the targets S_{t+1}.. shifted.
+  # A valid step's input state is still in its episode (no end before it).
+  inputs = jnp.concatenate([s0[:, None], targets[:, :-1]], axis=1)
+
+  # One corrector step from the null hidden state at every step: [B, n, ...].
+  b, n = inputs.shape[:2]
+  h0 = {'gru': jnp.zeros((b, n, config.hidden_size), jnp.float32),
+        'state': jnp.zeros((b, n, config.state_size), jnp.float32)}
+  h = observe_n(config, params, h0, inputs)
+  recon = reconstruct_n(config, params, normalizer, h)
+  _, single = predict_n(config, params, normalizer, h, actions)
+  l_recon = _masked_mean((recon - inputs) ** 2, mask)
+  l_single = _masked_mean((single - targets) ** 2, mask)
+
+  # Open loop over the window (a lax.scan inside imagine_n).
+  preds = imagine_n(config, params, normalizer, s0, actions)
+  l_seq = _masked_mean((preds - targets) ** 2, mask)
+
+  loss = (l_recon + l_single + l_seq) / 3.0
+  return loss, {'loss': loss, 'recon': l_recon, 'single': l_single,
+                'seq': l_seq}

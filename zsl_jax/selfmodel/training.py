@@ -1,0 +1,423 @@
+"""Fitting the self-model to random-rollout data.
+
+One jitted function runs a whole epoch: a ``lax.scan`` over minibatches of
+windows gathered on device from the resident dataset, Adam with global-norm
+gradient clipping. After every epoch: validation on the held-out rows, best
+params kept, early stopping on a plateau, and (with ``out_dir``) an orbax
+checkpoint that a later ``fit`` resumes from. Each epoch's randomness is
+``fold_in(seed, epoch)``, so a resumed fit ends exactly where an uninterrupted
+one of the same seed does.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import math
+import time
+from typing import Any, Callable
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+
+from zsl_jax import data as data_lib
+from zsl_jax.selfmodel import checkpoints
+from zsl_jax.selfmodel.evaluation import fit_linear
+from zsl_jax.selfmodel.losses import normalize_batch, selfmodel_loss
+from zsl_jax.selfmodel.model import SelfModel, SelfModelConfig, init_params
+from zsl_jax.selfmodel.normalizer import Normalizer
+
+_METRICS = ('loss', 'recon', 'single', 'seq')
+
+
+@dataclasses.dataclass(frozen=True)
+class FitConfig:
+  """How to fit. Defaults are sized for a GPU and 100,000 tuples.
+
+  Attributes:
+    seq_len: n, open-loop window of L_seq (the paper: 100).
+    batch_size: windows per minibatch.
+    learning_rate: Adam step size.
+    max_epochs: at most this many epochs.
+    patience: stop after this many epochs without a validation improvement.
+    min_delta: relative improvement that counts (``val < best * (1 - d)``).
+    grad_clip: global gradient-norm clip.
+    seed: init and sampling seed.
+    windows_per_epoch: windows drawn per epoch (without replacement while
+      the data has that many starts); rounded down to whole minibatches.
+    val_windows: at most this many validation windows (evenly spread).
+    val_batch_size: validation windows per evaluation chunk.
+    monitor: validation metric for best params and early stopping
+      ('seq' open-loop, 'single', 'recon' or 'loss').
+    std_floor: normaliser std floor, raw units.
+  """
+
+  seq_len: int = 100
+  batch_size: int = 256
+  learning_rate: float = 1e-3
+  max_epochs: int = 200
+  patience: int = 10
+  min_delta: float = 1e-3
+  grad_clip: float = 1.0
+  seed: int = 0
+  windows_per_epoch: int = 25_600
+  val_windows: int = 4096
+  val_batch_size: int = 1024
+  monitor: str = 'seq'
+  std_floor: float = 1e-3
+
+  def __post_init__(self):
+    for k in ('seq_len', 'batch_size', 'max_epochs', 'windows_per_epoch',
+              'val_windows', 'val_batch_size'):
+      if int(getattr(self, k)) < 1:
+        raise ValueError(f'{k} must be positive, got {getattr(self, k)}')
+    if self.patience < 1:
+      raise ValueError(f'patience must be positive, got {self.patience}')
+    if not self.learning_rate > 0:
+      raise ValueError(f'learning_rate must be positive, got '
+                       f'{self.learning_rate}')
+    if self.monitor not in _METRICS:
+      raise ValueError(f'monitor must be one of {_METRICS}, got '
+                       f'{self.monitor!r}')
+
+  @property
+  def num_batches(self) -> int:
+    return max(1, self.windows_per_epoch // self.batch_size)
+
+  def to_dict(self) -> dict[str, Any]:
+    return dataclasses.asdict(self)
+
+  @classmethod
+  def from_dict(cls, d: dict[str, Any]) -> 'FitConfig':
+    names = {f.name for f in dataclasses.fields(cls)}
+    return cls(**{k: v for k, v in d.items() if k in names})
+
+
+# Fields that may change when a fit resumes (they do not change what the
+# epochs already run computed).
+_RESUMABLE = ('max_epochs', 'patience')
+
+
+def make_optimizer(fit_config: FitConfig) -> optax.GradientTransformation:
+  return optax.chain(optax.clip_by_global_norm(fit_config.grad_clip),
+                     optax.adam(fit_config.learning_rate))
+
+
+def initial_state(config: SelfModelConfig, fit_config: FitConfig,
+                  normalizer: Normalizer | None = None,
+                  linear: jax.Array | None = None) -> dict[str, Any]:
+  """The training state at epoch 0 (also the restore template)."""
+  base = jax.random.PRNGKey(fit_config.seed)
+  params = init_params(config, jax.random.fold_in(base, 0x5E1F))
+  d, a = config.state_size, config.action_size
+  return {
+      'params': params,
+      'opt_state': make_optimizer(fit_config).init(params),
+      'best_params': params,
+      'normalizer': normalizer or Normalizer.identity(d),
+      'linear': (jnp.zeros((d + a + 1, d), jnp.float32)
+                 if linear is None else linear),
+      'rng': base,
+  }
+
+
+def all_starts(dataset, n: int) -> np.ndarray:
+  """Every (env, t) with t + n <= T: [M, 2] int32.
+
+  Windows may run past an episode's end; the loss masks those steps.
+  """
+  e, t = dataset.dones.shape
+  if n > t:
+    return np.zeros((0, 2), np.int32)
+  env_idx, t_idx = np.meshgrid(np.arange(e), np.arange(t - n + 1),
+                               indexing='ij')
+  return np.stack([env_idx.ravel(), t_idx.ravel()], 1).astype(np.int32)
+
+
+def _windows_batch(arrays, starts, n, normalizer):
+  obs, actions, next_obs, dones = arrays
+  s0, acts, targets = data_lib.gather_windows(obs, actions, next_obs, starts,
+                                              n)
+  mask = data_lib.window_mask(dones, starts, n)
+  return normalize_batch(normalizer, s0, acts, targets, mask)
+
+
+def make_epoch_fn(config: SelfModelConfig, fit_config: FitConfig):
+  """A jitted function running one epoch.
+
+  Returns:
+    ``fn(params, opt_state, normalizer, arrays, starts, key) ->
+    (params, opt_state, metrics)``; ``arrays`` = (obs, actions, next_obs,
+    dones) on device, ``starts`` [M, 2]; metrics are epoch means, plus
+    ``finite`` (every minibatch loss was finite) and ``grad_norm``.
+  """
+  opt = make_optimizer(fit_config)
+  n, b, num_batches = (fit_config.seq_len, fit_config.batch_size,
+                       fit_config.num_batches)
+
+  def loss_fn(params, batch, normalizer):
+    return selfmodel_loss(params, batch, config=config, normalizer=normalizer)
+
+  @jax.jit
+  def run_epoch(params, opt_state, normalizer, arrays, starts, key):
+    m = starts.shape[0]
+    total = num_batches * b
+    if total <= m:
+      idx = jax.random.permutation(key, m)[:total]
+    else:  # fewer starts than windows wanted: draw with replacement
+      idx = jax.random.randint(key, (total,), 0, m)
+    idx = idx.reshape(num_batches, b)
+
+    def step(carry, batch_idx):
+      params, opt_state = carry
+      batch = _windows_batch(arrays, starts[batch_idx], n, normalizer)
+      (_, metrics), grads = jax.value_and_grad(loss_fn, has_aux=True)(
+          params, batch, normalizer)
+      updates, opt_state = opt.update(grads, opt_state, params)
+      params = optax.apply_updates(params, updates)
+      metrics = dict(metrics, grad_norm=optax.global_norm(grads))
+      return (params, opt_state), metrics
+
+    (params, opt_state), metrics = jax.lax.scan(step, (params, opt_state),
+                                                idx)
+    finite = jnp.all(jnp.isfinite(metrics['loss']))
+    metrics = jax.tree_util.tree_map(jnp.mean, metrics)
+    metrics['finite'] = finite
+    return params, opt_state, metrics
+
+  return run_epoch
+
+
+def make_eval_fn(config: SelfModelConfig, fit_config: FitConfig):
+  """A jitted ``fn(params, normalizer, arrays, starts [C, c, 2]) -> metrics``
+  averaging the losses over chunks of validation windows."""
+  n = fit_config.seq_len
+
+  @jax.jit
+  def run_eval(params, normalizer, arrays, starts):
+    def one(chunk):
+      batch = _windows_batch(arrays, chunk, n, normalizer)
+      return selfmodel_loss(params, batch, config=config,
+                            normalizer=normalizer)[1]
+
+    return jax.tree_util.tree_map(jnp.mean, jax.lax.map(one, starts))
+
+  return run_eval
+
+
+def _check_data(train, val, n: int) -> None:
+  for name, ds in (('train', train), ('validation', val)):
+    for k in ('obs', 'actions', 'next_obs'):
+      x = np.asarray(getattr(ds, k))
+      bad = ~np.isfinite(x)
+      if bad.any():
+        e, t = np.argwhere(bad)[0][:2]
+        raise ValueError(
+            f'{name} data has {int(bad.sum())} non-finite (NaN/inf) values '
+            f'in {k} (first at env {e}, step {t}); drop those rows or '
+            'collect the data again')
+    if ds.steps_per_env < n:
+      raise ValueError(
+          f'{name} rows have {ds.steps_per_env} steps, fewer than seq_len '
+          f'{n}; pass a smaller seq_len (--seq-len) or longer rows')
+  if train.robot != val.robot:
+    raise ValueError(f'train data is of {train.robot}, validation of '
+                     f'{val.robot}')
+  if train.sensor_names != val.sensor_names or (
+      train.state_size, train.action_size) != (val.state_size,
+                                               val.action_size):
+    raise ValueError('train and validation data have different sensor '
+                     'layouts or sizes')
+
+
+def _val_starts(val, fit_config: FitConfig) -> np.ndarray:
+  starts = all_starts(val, fit_config.seq_len)
+  count = min(fit_config.val_windows, len(starts))
+  c = min(fit_config.val_batch_size, count)
+  count = count // c * c
+  pick = np.linspace(0, len(starts) - 1, count).astype(int)
+  return starts[pick].reshape(count // c, c, 2)
+
+
+def _check_resume(record, config, fit_config, train, val, out_dir) -> None:
+  where = f'checkpoint in {out_dir}'
+  if record.get('robot') != train.robot:
+    raise ValueError(f'{where} is of robot {record.get("robot")!r}, the data '
+                     f'of {train.robot!r}; use another out_dir')
+  if list(record.get('sensor_names', [])) != list(train.sensor_names):
+    raise ValueError(f'{where} has another sensor layout than the data; use '
+                     'another out_dir')
+  for part, ds in (('train', train), ('val', val)):
+    if record['fingerprints'][part] != ds.fingerprint():
+      raise ValueError(
+          f'{where} was fitted on other {part} data (fingerprint '
+          f'{record["fingerprints"][part]}, this data {ds.fingerprint()}); '
+          'use another out_dir to fit on new data')
+  if record['model_config'] != config.to_dict():
+    raise ValueError(f'{where} has model config {record["model_config"]}, '
+                     f'not {config.to_dict()}; use another out_dir')
+  old = {k: v for k, v in record['fit_config'].items() if k not in _RESUMABLE}
+  new = {k: v for k, v in fit_config.to_dict().items() if k not in _RESUMABLE}
+  if old != new:
+    diff = {k: (old.get(k), new.get(k)) for k in new if old.get(k) != new[k]}
+    raise ValueError(f'{where} was run with other fit settings {diff} '
+                     '(checkpoint, now); only max_epochs and patience may '
+                     'change on resume')
+
+
+def fit(train, val, model_config: SelfModelConfig | None = None,
+        fit_config: FitConfig | None = None, out_dir: str | None = None,
+        progress_fn: Callable[[int, dict[str, Any]], None] | None = None,
+        progress: bool = False) -> tuple[SelfModel, dict[str, Any]]:
+  """Fits a self-model.
+
+  Args:
+    train: training :class:`zsl_jax.data.Dataset`.
+    val: held-out dataset (other rows of the same robot).
+    model_config: sizes; its data fields are filled from ``train``.
+    fit_config: how to fit; default ``FitConfig()``.
+    out_dir: checkpoint folder; a fit there is resumed.
+    progress_fn: called as ``progress_fn(epoch, metrics)`` after each epoch.
+    progress: show a tqdm bar.
+
+  Returns:
+    (model with the best validation params, history dict: per-epoch lists
+    ``epoch``, ``train_*``, ``val_*``, ``seconds``, ``windows_per_s``, and
+    ``best_epoch``, ``best_val``, ``stop_reason``, ``resumed_from``).
+
+  Raises:
+    ValueError: bad data (NaN, rows shorter than seq_len, mismatched parts)
+      or a checkpoint in ``out_dir`` of other data or settings.
+  """
+  fit_config = fit_config or FitConfig()
+  config = (model_config or SelfModelConfig()).for_data(
+      train.robot, train.sensor_names, train.state_size, train.action_size)
+  n = fit_config.seq_len
+  _check_data(train, val, n)
+  starts = all_starts(train, n)
+  val_starts = _val_starts(val, fit_config)
+  if val_starts.size == 0:
+    raise ValueError('no validation windows')
+
+  normalizer = Normalizer.fit(train.obs, train.next_obs,
+                              std_floor=fit_config.std_floor)
+  linear = fit_linear(train, normalizer)
+  state = initial_state(config, fit_config, normalizer, linear)
+  history: dict[str, Any] = {k: [] for k in (
+      ['epoch'] + [f'train_{m}' for m in _METRICS] + ['grad_norm'] +
+      [f'val_{m}' for m in _METRICS] + ['seconds', 'windows_per_s'])}
+  early = {'best_val': math.inf, 'best_epoch': -1, 'bad_epochs': 0}
+  start_epoch, step, stop_reason, resumed_from = 0, 0, None, None
+  record_base = {
+      'robot': train.robot, 'sensor_names': list(train.sensor_names),
+      'fingerprints': {'train': train.fingerprint(),
+                       'val': val.fingerprint()},
+      'model_config': config.to_dict(), 'fit_config': fit_config.to_dict(),
+  }
+
+  mngr = checkpoints.manager(out_dir) if out_dir else None
+  try:
+    if mngr is not None:
+      last, record = checkpoints.read_record(mngr)
+      if last is not None:
+        _check_resume(record, config, fit_config, train, val, out_dir)
+        state = checkpoints.restore_training(mngr, last, state)
+        history, early = record['history'], record['early_stop']
+        start_epoch, step = record['epoch'], record['step']
+        stop_reason = record.get('stop_reason')
+        if stop_reason and stop_reason.startswith('plateau') and (
+            early['bad_epochs'] < fit_config.patience):
+          stop_reason = None  # more patience now: go on
+        resumed_from = last
+
+    arrays = tuple(jax.device_put(np.asarray(x)) for x in (
+        train.obs, train.actions, train.next_obs, train.dones))
+    val_arrays = tuple(jax.device_put(np.asarray(x)) for x in (
+        val.obs, val.actions, val.next_obs, val.dones))
+    starts_d, val_starts_d = jax.device_put(starts), jax.device_put(
+        val_starts)
+    run_epoch = make_epoch_fn(config, fit_config)
+    run_eval = make_eval_fn(config, fit_config)
+    epoch_key = jax.random.fold_in(state['rng'], 0xE90C)
+
+    bar = None
+    if progress:
+      from tqdm.auto import tqdm
+      bar = tqdm(total=fit_config.max_epochs, initial=start_epoch,
+                 desc=f'fit {train.robot}', unit='epoch')
+    params, opt_state = state['params'], state['opt_state']
+    best_params = state['best_params']
+    windows = fit_config.num_batches * fit_config.batch_size
+    epoch = start_epoch
+    while stop_reason is None and epoch < fit_config.max_epochs:
+      t0 = time.perf_counter()
+      new_params, new_opt, tm = run_epoch(
+          params, opt_state, normalizer, arrays, starts_d,
+          jax.random.fold_in(epoch_key, epoch))
+      vm = run_eval(new_params, normalizer, val_arrays, val_starts_d)
+      tm, vm = jax.device_get((tm, vm))
+      seconds = time.perf_counter() - t0
+      val_score = float(vm[fit_config.monitor])
+      if not (bool(tm['finite']) and np.isfinite(val_score)):
+        stop_reason = (
+            f'diverged in epoch {epoch} (train loss {float(tm["loss"])}, '
+            f'validation {fit_config.monitor} {val_score}); kept the params '
+            f'of epoch {epoch - 1} and the last good checkpoint; try a '
+            'lower learning_rate or grad_clip')
+        break
+      params, opt_state = new_params, new_opt
+      step += fit_config.num_batches
+      if val_score < early['best_val'] * (1 - fit_config.min_delta) or (
+          early['best_epoch'] < 0):
+        early = {'best_val': val_score, 'best_epoch': epoch, 'bad_epochs': 0}
+        best_params = params
+      else:
+        early = dict(early, bad_epochs=early['bad_epochs'] + 1)
+      metrics = {f'train_{m}': float(tm[m]) for m in _METRICS}
+      metrics.update({f'val_{m}': float(vm[m]) for m in _METRICS})
+      metrics.update(grad_norm=float(tm['grad_norm']), seconds=seconds,
+                     windows_per_s=windows / seconds)
+      history['epoch'].append(epoch)
+      for k, v in metrics.items():
+        history[k].append(v)
+      epoch += 1
+      if early['bad_epochs'] >= fit_config.patience:
+        stop_reason = (f'plateau: no validation improvement in '
+                       f'{fit_config.patience} epochs (best epoch '
+                       f'{early["best_epoch"]})')
+      if mngr is not None:
+        checkpoints.save_training(
+            mngr, epoch,
+            {'params': params, 'opt_state': opt_state,
+             'best_params': best_params, 'normalizer': normalizer,
+             'linear': linear, 'rng': state['rng']},
+            dict(record_base, epoch=epoch, step=step, early_stop=early,
+                 history=history, stop_reason=stop_reason))
+      if bar is not None:
+        bar.update(1)
+        bar.set_postfix(loss=f'{metrics["train_loss"]:.4f}',
+                        val_seq=f'{metrics["val_seq"]:.4f}',
+                        best=early['best_epoch'])
+      if progress_fn is not None:
+        progress_fn(epoch - 1, metrics)
+    if bar is not None:
+      bar.close()
+    if stop_reason is None:
+      stop_reason = f'max_epochs ({fit_config.max_epochs}) reached'
+  finally:
+    if mngr is not None:
+      mngr.close()
+
+  if stop_reason.startswith('diverged'):
+    import warnings
+    warnings.warn(f'self-model fit {stop_reason}', RuntimeWarning)
+  model = SelfModel(params=best_params, normalizer=normalizer, linear=linear,
+                    config=config)
+  if out_dir:
+    checkpoints.save_model(out_dir, model)
+  history = dict(history, best_epoch=early['best_epoch'],
+                 best_val=early['best_val'], monitor=fit_config.monitor,
+                 stop_reason=stop_reason, resumed_from=resumed_from,
+                 step=step, epochs_run=epoch)
+  return model, history

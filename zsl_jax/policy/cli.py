@@ -1,0 +1,313 @@
+"""``zsl train``, ``zsl eval`` and ``zsl run`` (the whole pipeline).
+
+``zsl run`` does what the paper does, in one run directory::
+
+  collect random data -> fit the self-model -> PPO per task in the model
+  -> evaluate every policy in MJX -> summary.json + plots
+
+On CPU (``jax.default_backend() == 'cpu'``) the defaults are small enough to
+finish in minutes; on an accelerator they are the paper's (100,000 random
+tuples, 100-step training windows, 1,000,000 PPO steps per task).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+import time
+from typing import Any
+
+from zsl_jax.data_cli import choice_of, positive_int
+
+
+def _tasks(text: str) -> list[str]:
+  from zsl_jax import envs
+  tasks = [t.strip() for t in text.split(',') if t.strip()]
+  if not tasks:
+    raise argparse.ArgumentTypeError('no task given')
+  for t in tasks:
+    if t not in envs.TASKS:
+      raise argparse.ArgumentTypeError(
+          f'unknown task {t!r}; valid tasks: {", ".join(envs.TASKS)}')
+  return tasks
+
+
+def _add_ppo_args(p) -> None:
+  p.add_argument('--steps', type=positive_int, default=None,
+                 help='PPO env steps per policy (default: the robot\'s, or '
+                 'small on CPU)')
+  p.add_argument('--tiny', action='store_true',
+                 help='smoke-test sizes (seconds of training, useless policy)')
+  p.add_argument('--seed', type=int, default=0)
+  p.add_argument('--no-progress', action='store_true')
+
+
+def register(sub) -> None:
+  from zsl_jax import envs
+  robots = choice_of(envs.ROBOTS, 'robot')
+
+  p = sub.add_parser('train', help='train a PPO policy inside a self-model',
+                     description='Trains a policy for TASK in the self-model '
+                     'env (no physics) and saves it with orbax.')
+  p.add_argument('--model', required=True, help='self-model folder')
+  p.add_argument('--task', required=True, help=f'one of: {", ".join(envs.TASKS)}')
+  p.add_argument('--robot', type=robots, default=None,
+                 help='check the model is of this robot')
+  p.add_argument('--out', default=None,
+                 help='run folder (default: beside the model, policy_TASK)')
+  p.add_argument('--reset', choices=('mjx', 'dataset'), default='mjx',
+                 help='initial states: MJX reset draws or a dataset\'s starts')
+  p.add_argument('--data', default=None, help='dataset for --reset dataset')
+  p.add_argument('--resume', action='store_true',
+                 help='continue from the run folder\'s last checkpoint')
+  _add_ppo_args(p)
+  p.set_defaults(func=run_train)
+
+  p = sub.add_parser('eval', help='evaluate a policy in MJX',
+                     description='Rolls a saved policy out on the real robot '
+                     '(and, with --model, in the self-model) and prints JSON.')
+  p.add_argument('--policy', required=True, help='policy folder')
+  p.add_argument('--robot', required=True, type=robots)
+  p.add_argument('--task', required=True)
+  p.add_argument('--model', default=None,
+                 help='self-model: also report the return it predicts')
+  p.add_argument('--episodes', type=positive_int, default=16)
+  p.add_argument('--episode-length', type=positive_int, default=None)
+  p.add_argument('--seed', type=int, default=0)
+  p.add_argument('--out', default=None, help='write the JSON here too')
+  p.set_defaults(func=run_eval)
+
+  p = sub.add_parser('run', help='the whole pipeline: collect, fit, train, '
+                     'evaluate', description=__doc__,
+                     formatter_class=argparse.RawDescriptionHelpFormatter)
+  p.add_argument('--robot', required=True, type=robots)
+  p.add_argument('--tasks', type=_tasks, default=['walk', 'jump'],
+                 help='comma-separated tasks (default walk,jump)')
+  p.add_argument('--out', default=None, help='run folder (default runs/ROBOT)')
+  p.add_argument('--data-steps', type=positive_int, default=None,
+                 help='random transitions to collect')
+  p.add_argument('--episodes', type=positive_int, default=None,
+                 help='evaluation episodes per policy')
+  p.add_argument('--force', action='store_true',
+                 help='reuse a run folder that already has a summary.json')
+  _add_ppo_args(p)
+  p.set_defaults(func=run_pipeline)
+
+
+# -- sizes ----------------------------------------------------------------------
+@dataclasses.dataclass(frozen=True)
+class PipelineSizes:
+  """How big each stage of ``zsl run`` is."""
+
+  data_steps: int
+  data_envs: int
+  model_config: dict[str, Any]
+  fit_config: dict[str, Any]
+  episodes: int
+  eval_episode_length: int | None
+  preset: str
+
+
+def pipeline_sizes(robot: str, tiny: bool = False,
+                   backend: str | None = None) -> PipelineSizes:
+  """The stage sizes: tiny, small (CPU) or the paper's (accelerators)."""
+  import jax
+  backend = backend or jax.default_backend()
+  if tiny:
+    return PipelineSizes(
+        data_steps=2_000, data_envs=20,
+        model_config={'hidden_size': 32, 'decoder_layers': (32,)},
+        fit_config={'seq_len': 10, 'batch_size': 32, 'max_epochs': 2,
+                    'windows_per_epoch': 256, 'val_windows': 128,
+                    'val_batch_size': 128, 'patience': 2},
+        episodes=4, eval_episode_length=20, preset='tiny')
+  if backend == 'cpu':
+    return PipelineSizes(
+        data_steps=20_000, data_envs=40,
+        model_config={'hidden_size': 64, 'decoder_layers': (64,)},
+        fit_config={'seq_len': 50, 'batch_size': 64, 'max_epochs': 5,
+                    'windows_per_epoch': 2_048, 'val_windows': 512,
+                    'val_batch_size': 256},
+        episodes=8, eval_episode_length=100, preset='cpu-small')
+  # The paper: 100,000 random tuples for training (+5% validation) and
+  # 100-step open-loop windows.
+  return PipelineSizes(
+      data_steps=105_000, data_envs=105, model_config={},
+      fit_config={'seq_len': 100}, episodes=16, eval_episode_length=None,
+      preset='paper')
+
+
+def _ppo_config(robot: str, args, backend: str | None = None):
+  import jax
+  from zsl_jax.policy import config as cfg
+  backend = backend or jax.default_backend()
+  if args.tiny:
+    c = cfg.tiny(seed=args.seed)
+  elif backend == 'cpu':
+    c = cfg.small(robot, seed=args.seed)
+  else:
+    c = cfg.ppo_config(robot, seed=args.seed)
+  if args.steps:
+    c = c.replace(num_timesteps=args.steps)
+  c.validate()
+  return c
+
+
+def _load_model(path: str):
+  from zsl_jax.selfmodel import SelfModel
+  if not os.path.exists(path):
+    raise FileNotFoundError(f'no self-model at {path}')
+  return SelfModel.load(path)
+
+
+# -- commands -------------------------------------------------------------------
+def run_train(args) -> int:
+  from zsl_jax import data as data_lib
+  from zsl_jax import envs
+  from zsl_jax.policy.model_env import ModelEnv
+  from zsl_jax.policy.train import train_policy
+  envs.get_task(args.task)  # unknown task: fail before loading anything
+  model = _load_model(args.model)
+  robot = args.robot or model.config.robot
+  dataset = data_lib.load(args.data) if args.data else None
+  env = ModelEnv(model, robot, args.task, reset=args.reset, dataset=dataset)
+  config = _ppo_config(robot, args)
+  out = args.out or os.path.join(
+      os.path.dirname(os.path.abspath(args.model.rstrip('/'))),
+      f'policy_{args.task}')
+  artifact, history = train_policy(env, config, progress=not args.no_progress,
+                                   out_dir=out, resume=args.resume)
+  last = history[-1] if history else {}
+  print(f'{robot}/{args.task}: {artifact.meta["num_timesteps"]:,} model steps'
+        f' in {artifact.meta["train_seconds"]:.1f} s, model return '
+        f'{last.get("eval/episode_reward", float("nan")):.3g} -> '
+        f'{os.path.join(out, "policy")}')
+  return 0
+
+
+def run_eval(args) -> int:
+  from zsl_jax.policy.evaluate import evaluate, json_summary
+  model = _load_model(args.model) if args.model else None
+  res = json_summary(evaluate(args.policy, args.robot, args.task,
+                              episodes=args.episodes, seed=args.seed,
+                              episode_length=args.episode_length,
+                              self_model=model))
+  text = json.dumps(res, indent=1)
+  print(text)
+  if args.out:
+    os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+    with open(args.out, 'w') as f:
+      f.write(text)
+  return 0
+
+
+def run_pipeline(args) -> int:
+  """collect -> fit -> PPO per task in the model -> MJX evaluation."""
+  import jax
+  from zsl_jax import data as data_lib
+  from zsl_jax.policy import plots
+  from zsl_jax.policy.evaluate import evaluate, json_summary
+  from zsl_jax.policy.model_env import ModelEnv
+  from zsl_jax.policy.train import enable_compilation_cache, train_policy
+  from zsl_jax.selfmodel import FitConfig, SelfModelConfig, fit
+
+  out = os.path.abspath(args.out or os.path.join('runs', args.robot))
+  if os.path.exists(os.path.join(out, 'summary.json')) and not args.force:
+    raise FileExistsError(f'{out} holds a finished run; pass --force or '
+                          'another --out')
+  os.makedirs(out, exist_ok=True)
+  enable_compilation_cache()
+  backend = jax.default_backend()
+  sizes = pipeline_sizes(args.robot, tiny=args.tiny, backend=backend)
+  ppo = _ppo_config(args.robot, args, backend)
+  episodes = args.episodes or sizes.episodes
+  progress = not args.no_progress
+  timings: dict[str, float] = {}
+  summary: dict[str, Any] = {
+      'robot': args.robot, 'tasks': args.tasks, 'backend': backend,
+      'preset': sizes.preset, 'sizes': dataclasses.asdict(sizes),
+      'ppo_config': ppo.to_json(), 'seed': args.seed}
+
+  # 1. Random data.
+  t = time.perf_counter()
+  n_steps = args.data_steps or sizes.data_steps
+  ds = data_lib.collect(args.robot, n_steps, num_envs=sizes.data_envs,
+                        seed=args.seed, progress=progress)
+  data_path = ds.save(os.path.join(out, 'data.npz'), force=True)
+  timings['collect_s'] = time.perf_counter() - t
+  summary['data'] = {'path': data_path, 'num_tuples': ds.num_tuples,
+                     'num_episodes': ds.num_episodes}
+  print(f'[1/4] collected {ds.num_tuples:,} random transitions '
+        f'({timings["collect_s"]:.0f} s)')
+
+  # 2. The self-model.
+  t = time.perf_counter()
+  train, val = ds.split(seed=args.seed)
+  model_dir = os.path.join(out, 'model')
+  model, fit_hist = fit(train, val, SelfModelConfig(**sizes.model_config),
+                        FitConfig(seed=args.seed, **sizes.fit_config),
+                        out_dir=model_dir, progress=progress)
+  timings['fit_s'] = time.perf_counter() - t
+  summary['model'] = {'path': model_dir,
+                      'best_val': _jsonable(fit_hist.get('best_val')),
+                      'best_epoch': _jsonable(fit_hist.get('best_epoch')),
+                      'stop_reason': _jsonable(fit_hist.get('stop_reason'))}
+  print(f'[2/4] fitted the self-model ({timings["fit_s"]:.0f} s)')
+
+  # 3-4. One policy per task, trained in the model, judged in MJX.
+  histories, results = {}, {}
+  summary['tasks_results'] = {}
+  for task in args.tasks:
+    t = time.perf_counter()
+    env = ModelEnv(model, args.robot, task)
+    artifact, hist = train_policy(env, ppo, progress=progress,
+                                  out_dir=os.path.join(out, f'policy_{task}'))
+    train_s = time.perf_counter() - t
+    t = time.perf_counter()
+    res = evaluate(artifact, args.robot, task, episodes=episodes,
+                   seed=args.seed, episode_length=sizes.eval_episode_length,
+                   self_model=model)
+    eval_s = time.perf_counter() - t
+    histories[task], results[task] = hist, res
+    summary['tasks_results'][task] = {
+        'policy_path': os.path.join(out, f'policy_{task}', 'policy'),
+        'train_s': train_s, 'eval_s': eval_s,
+        'model_steps': artifact.meta['num_timesteps'],
+        'final_model_return': hist[-1].get('eval/episode_reward') if hist
+        else None,
+        'eval': json_summary(res)}
+    print(f'[3/4] {task}: trained {train_s:.0f} s; MJX return '
+          f'{res["policy"]["return_mean"]:.3g} (random '
+          f'{res["random"]["return_mean"]:.3g}, model predicted '
+          f'{res["model"]["return_mean"]:.3g}), distance '
+          f'{res["policy"]["distance_mean"]:.3g} m, max z '
+          f'{res["policy"]["height_max"]:.3g} m ({eval_s:.0f} s)')
+
+  # Plots.
+  dt = ModelEnv(model, args.robot, args.tasks[0]).dt
+  figs = {'learning_curve': plots.plot_learning_curves(
+      histories, os.path.join(out, 'learning_curve.png')),
+          'paths': plots.plot_paths(results, os.path.join(out, 'paths.png'),
+                                    labels=('policy',))}
+  z_curves = {task: results[task]['arrays']['policy'] for task in args.tasks}
+  z_curves['random'] = results[args.tasks[0]]['arrays']['random']
+  figs['z'] = plots.plot_z(z_curves, os.path.join(out, 'z.png'), dt=dt)
+  summary['plots'] = figs
+  summary['timings'] = timings
+  with open(os.path.join(out, 'summary.json'), 'w') as f:
+    json.dump(summary, f, indent=1, default=_jsonable)
+  print(f'[4/4] summary, checkpoints and plots in {out}')
+  return 0
+
+
+def _jsonable(x):
+  import numpy as np
+  if isinstance(x, (np.generic,)):
+    return x.item()
+  if isinstance(x, np.ndarray):
+    return x.tolist()
+  if isinstance(x, tuple):
+    return list(x)
+  return x

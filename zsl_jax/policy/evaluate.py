@@ -1,0 +1,175 @@
+"""Judges a policy on the real robot (MJX), and against its self-model.
+
+One jitted ``lax.scan`` over time with the episodes in ``vmap``; returns,
+heights and paths stop accumulating once an episode is done (the physics
+keeps stepping, but its fallen states are masked out). The rollout function
+takes the policy params as an argument and a flag for uniform random actions,
+so the trained policy and the random floor share one compile.
+
+With a self-model, the same policy is also rolled out open loop in the
+model env from the *same* initial states: the gap between the two returns is
+the transfer gap (how much the model flattered or wronged the policy).
+"""
+
+from __future__ import annotations
+
+import functools
+import json
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+
+from zsl_jax import envs as envs_lib
+from zsl_jax.policy.train import Policy, PolicyArtifact, load_policy
+
+
+def _as_policy(policy) -> Policy:
+  if isinstance(policy, str):
+    return load_policy(policy)
+  if isinstance(policy, PolicyArtifact):
+    return policy.policy()
+  if not isinstance(policy, Policy):
+    raise TypeError(f'expected a Policy, PolicyArtifact or path, got '
+                    f'{type(policy)}')
+  return policy
+
+
+def _rollout(env, apply, deterministic, episode_length, params, state, rng,
+             use_random, position_fn):
+  """Rolls [E] episodes from ``state`` for ``episode_length`` steps.
+
+  Returns per-step arrays: rewards [E, T], alive [E, T] (the step counted),
+  positions [E, T + 1, 3] frozen after done.
+  """
+  step = jax.vmap(env.step)
+  pos0 = jax.vmap(position_fn)(state)
+
+  def body(carry, key):
+    state, alive, pos = carry
+    k_pol, k_rand = jax.random.split(key)
+    keys = jax.random.split(k_pol, state.obs.shape[0])
+    act = jax.vmap(lambda o, k: apply(params, o, k, deterministic))(
+        state.obs, keys)
+    rand = jax.random.uniform(k_rand, act.shape, minval=-1.0, maxval=1.0)
+    act = jnp.where(use_random, rand, act)
+    nxt = step(state, act)
+    new_pos = jax.vmap(position_fn)(nxt)
+    pos = jnp.where(alive[:, None], new_pos, pos)
+    out = (nxt.reward * alive, alive, pos)
+    alive = alive & (nxt.done == 0)
+    return (nxt, alive, pos), out
+
+  alive0 = jnp.ones(state.obs.shape[0], bool)
+  _, (rewards, alive, pos) = jax.lax.scan(
+      body, (state, alive0, pos0), jax.random.split(rng, episode_length))
+  pos = jnp.concatenate([pos0[None], pos], axis=0)
+  return {'rewards': rewards.T, 'alive': alive.T,
+          'positions': jnp.moveaxis(pos, 0, 1)}
+
+
+def _summary(arrays: dict[str, np.ndarray]) -> dict[str, float]:
+  r, alive, pos = arrays['rewards'], arrays['alive'], arrays['positions']
+  ret = r.sum(axis=1)
+  dist = pos[:, -1, 0] - pos[:, 0, 0]
+  # Heights while the episode runs (the start, plus each counted step).
+  z = pos[:, :, 2]
+  mask = np.concatenate([np.ones_like(alive[:, :1]), alive], axis=1)
+  zm = np.where(mask, z, np.nan)
+  return {'return_mean': float(ret.mean()), 'return_std': float(ret.std()),
+          'distance_mean': float(dist.mean()),
+          'distance_std': float(dist.std()),
+          'height_mean': float(np.nanmean(zm)),
+          'height_max': float(np.nanmax(zm)),
+          'length_mean': float(alive.sum(axis=1).mean())}
+
+
+def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
+             episode_length: int | None = None, self_model=None,
+             random_floor: bool = True) -> dict[str, Any]:
+  """Rolls a policy out in the real MJX env and reports how it did.
+
+  Args:
+    policy: a ``Policy``, ``PolicyArtifact`` or a saved policy's path.
+    robot: the robot to run it on (must be the one it was trained for).
+    task: the task that scores it (any registered task).
+    episodes: episodes, run in parallel.
+    seed: initial states and sampling.
+    episode_length: steps; default the robot's.
+    self_model: if given, also the return the self-model predicts for the same
+      policy from the same initial states.
+    random_floor: also roll out uniform random actions.
+
+  Returns:
+    A dict: 'policy' (return, distance = x displacement, mean/max base
+    height, length), 'random', 'model' and 'transfer_gap' (model return minus
+    real return) where computed, settings, and 'arrays' (numpy, not JSON):
+    per label, 'xy' [E, T + 1, 2], 'z' [E, T + 1], 'alive' [E, T],
+    'rewards' [E, T]. ``json_summary`` drops the arrays.
+
+  Raises:
+    ValueError: the policy is of another robot or sensor layout, the task is
+      unknown, or the self-model is of another robot.
+  """
+  policy = _as_policy(policy)
+  env = envs_lib.make(robot, task=task)  # ValueError on unknown robot/task
+  if policy.robot != env.robot.name:
+    raise ValueError(f'the policy was trained for {policy.robot}, not '
+                     f'{env.robot.name}')
+  if tuple(policy.sensor_names) != tuple(env.spec.names):
+    raise ValueError('the policy reads another sensor layout than '
+                     f'{env.robot.name} has now; train it again')
+  if episodes < 1:
+    raise ValueError(f'episodes must be positive, got {episodes}')
+  T = int(episode_length or env.episode_length)
+  rng = jax.random.PRNGKey(seed)
+  k_reset, k_roll, k_rand = jax.random.split(rng, 3)
+  state0 = jax.jit(jax.vmap(env.reset))(jax.random.split(k_reset, episodes))
+
+  real_pos = lambda s: env.base_position(s.pipeline_state)
+  run = jax.jit(functools.partial(_rollout, env, policy.apply,
+                                  policy.deterministic, T,
+                                  position_fn=real_pos))
+  results: dict[str, Any] = {'robot': robot, 'task': task,
+                             'episodes': int(episodes),
+                             'episode_length': T, 'seed': int(seed),
+                             'policy_task': policy.task}
+  arrays = {}
+  labels = [('policy', k_roll, False)]
+  if random_floor:
+    labels.append(('random', k_rand, True))
+  for label, key, use_random in labels:
+    out = jax.device_get(run(policy.params, state0, key, jnp.asarray(use_random)))
+    arrays[label] = out
+    results[label] = _summary(out)
+
+  if self_model is not None:
+    from zsl_jax.policy.model_env import ModelEnv
+    menv = ModelEnv(self_model, robot, task)
+    mstate0 = jax.jit(jax.vmap(menv.reset_from))(state0.obs)
+    model_pos = lambda s: s.pipeline_state.position
+    mrun = jax.jit(functools.partial(_rollout, menv, policy.apply,
+                                     policy.deterministic, T,
+                                     position_fn=model_pos))
+    out = jax.device_get(mrun(policy.params, mstate0, k_roll,
+                              jnp.asarray(False)))
+    # The model's x starts at 0; real positions start at the reset's x.
+    arrays['model'] = out
+    results['model'] = _summary(out)
+    results['transfer_gap'] = (results['model']['return_mean']
+                               - results['policy']['return_mean'])
+
+  results['arrays'] = {
+      k: {'xy': np.asarray(v['positions'][..., :2]),
+          'z': np.asarray(v['positions'][..., 2]),
+          'alive': np.asarray(v['alive']),
+          'rewards': np.asarray(v['rewards'])} for k, v in arrays.items()}
+  return results
+
+
+def json_summary(result: dict[str, Any]) -> dict[str, Any]:
+  """The JSON-serialisable part of an :func:`evaluate` result."""
+  out = {k: v for k, v in result.items() if k != 'arrays'}
+  json.dumps(out)  # fail here, not when writing summary.json
+  return out

@@ -24,13 +24,19 @@ from zsl_jax.envs import tasks as tasks_lib
 ASSETS = os.path.join(os.path.dirname(__file__), 'assets')
 
 
-@functools.lru_cache(maxsize=None)
 def load_model(robot: robots_lib.RobotConfig):
   """Compiles a robot's MJCF once; returns (MjModel, mjx.Model, layout)."""
-  mj_model = mujoco.MjModel.from_xml_path(os.path.join(ASSETS, robot.xml))
-  for field, value in robot.mjx_options:
+  # Keyed on what shapes the model only, so configs that differ in episode
+  # length or fall ranges share one device model.
+  return _load_model(robot.name, robot.xml, robot.planar, robot.mjx_options)
+
+
+@functools.lru_cache(maxsize=None)
+def _load_model(name, xml, planar, mjx_options):
+  mj_model = mujoco.MjModel.from_xml_path(os.path.join(ASSETS, xml))
+  for field, value in mjx_options:
     setattr(mj_model.opt, field, value)
-  layout = sensors.make_layout(robot, mj_model)
+  layout = sensors.make_layout(name, planar, mj_model)
   return mj_model, mjx.put_model(mj_model), layout
 
 
@@ -41,16 +47,20 @@ class RobotEnv(brax_base.Env):
     robot: a robot name from ``ROBOTS`` or a :class:`RobotConfig`.
     task: a task name from ``TASKS``.
     n_frames: physics steps per control step (default: the robot's).
+    episode_length: control steps per episode (default: the robot's); read by
+      data collection and PPO, which end episodes, not by ``step``.
   """
 
   def __init__(self, robot: str | robots_lib.RobotConfig, task: str = 'walk',
-               n_frames: int | None = None):
+               n_frames: int | None = None, episode_length: int | None = None):
     if isinstance(robot, str):
       robot = robots_lib.get_robot(robot)
-    if n_frames is not None:
-      if n_frames < 1:
-        raise ValueError(f'n_frames must be positive, got {n_frames}')
-      robot = robot.replace(n_frames=int(n_frames))
+    for name, value in (('n_frames', n_frames),
+                        ('episode_length', episode_length)):
+      if value is not None:
+        if int(value) < 1:
+          raise ValueError(f'{name} must be positive, got {value}')
+        robot = robot.replace(**{name: int(value)})
     self.robot = robot
     self.task_name = task
     self._task = tasks_lib.get_task(task)

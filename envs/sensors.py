@@ -28,7 +28,6 @@ import jax
 import jax.numpy as jnp
 import numpy as np
 
-from zsl_jax.envs.robots import RobotConfig
 
 BASE_FREE = ('vel_x', 'vel_y', 'vel_z', 'roll', 'pitch', 'z')
 BASE_PLANAR = ('vel_x', 'vel_z', 'pitch', 'z')
@@ -84,11 +83,12 @@ class SensorLayout:
   base_z0: float  # height of the root body when its slide z joint is at 0
 
 
-def make_layout(robot: RobotConfig, mj_model) -> SensorLayout:
+def make_layout(robot: str, planar: bool, mj_model) -> SensorLayout:
   """Builds the sensor layout of a compiled MuJoCo model.
 
   Args:
-    robot: the robot's config.
+    robot: the robot's name.
+    planar: whether its base moves in the x-z plane only.
     mj_model: its ``mujoco.MjModel``.
 
   Returns:
@@ -96,8 +96,8 @@ def make_layout(robot: RobotConfig, mj_model) -> SensorLayout:
   """
   import mujoco  # local: only needed when a model is built
 
-  root_dofs = 3 if robot.planar else 6
-  root_qpos = 3 if robot.planar else 7
+  root_dofs = 3 if planar else 6
+  root_qpos = 3 if planar else 7
   joint_ids = [j for j in range(mj_model.njnt)
                if mj_model.jnt_type[j] == mujoco.mjtJoint.mjJNT_HINGE
                and mj_model.jnt_qposadr[j] >= root_qpos]
@@ -105,13 +105,13 @@ def make_layout(robot: RobotConfig, mj_model) -> SensorLayout:
   qpos_adr = np.array([mj_model.jnt_qposadr[j] for j in joint_ids])
   qvel_adr = np.array([mj_model.jnt_dofadr[j] for j in joint_ids])
   assert qpos_adr.min() >= root_qpos and qvel_adr.min() >= root_dofs
-  base = BASE_PLANAR if robot.planar else BASE_FREE
+  base = BASE_PLANAR if planar else BASE_FREE
   spec = SensorSpec(
-      robot=robot.name,
+      robot=robot,
       names=tuple([f'qpos:{n}' for n in names] + [f'qvel:{n}' for n in names]
                   + list(base)))
   root_body = int(mj_model.jnt_bodyid[0])
-  return SensorLayout(spec=spec, planar=robot.planar, joint_qpos=qpos_adr,
+  return SensorLayout(spec=spec, planar=planar, joint_qpos=qpos_adr,
                       joint_qvel=qvel_adr,
                       base_z0=float(mj_model.body_pos[root_body][2]))
 

@@ -1,0 +1,70 @@
+"""``zsl collect``: random-rollout data to a ``.npz`` file."""
+
+from __future__ import annotations
+
+import argparse
+import os
+
+
+def positive_int(text: str) -> int:
+  """argparse type: a positive integer (refuses 0 and negatives)."""
+  try:
+    value = int(text)
+  except ValueError:
+    raise argparse.ArgumentTypeError(f'{text!r} is not an integer') from None
+  if value <= 0:
+    raise argparse.ArgumentTypeError(f'must be positive, got {value}')
+  return value
+
+
+def choice_of(registry: dict, kind: str):
+  """argparse type: a registry name; unknown names list the valid ones."""
+
+  def parse(text: str) -> str:
+    if text not in registry:
+      raise argparse.ArgumentTypeError(
+          f'unknown {kind} {text!r}; valid {kind}s: {", ".join(registry)}')
+    return text
+
+  return parse
+
+
+def register(sub) -> None:
+  from zsl_jax import envs
+  p = sub.add_parser(
+      'collect', help='collect random-action rollouts of a robot',
+      description='Steps NUM_ENVS copies of a robot with uniform random '
+      'actions (all in vmap, on whatever device jax has) and saves every '
+      'transition to one .npz file.')
+  p.add_argument('--robot', required=True, type=choice_of(envs.ROBOTS, 'robot'),
+                 help=f'one of: {", ".join(envs.ROBOTS)}')
+  p.add_argument('--steps', type=positive_int, default=105_000,
+                 help='transitions to collect (default 105,000: the paper\'s '
+                 '100,000 for training and 5,000 for validation)')
+  p.add_argument('--envs', type=positive_int, default=None,
+                 help='envs stepped in parallel (default: steps / 1000, at '
+                 'least 1)')
+  p.add_argument('--seed', type=int, default=0)
+  p.add_argument('--out', required=True, help='output .npz file')
+  p.add_argument('--force', action='store_true',
+                 help='overwrite an existing output file')
+  p.add_argument('--no-progress', action='store_true')
+  p.set_defaults(func=run)
+
+
+def run(args) -> int:
+  from zsl_jax import data
+  out = args.out if args.out.endswith('.npz') else args.out + '.npz'
+  if os.path.exists(out) and not args.force:
+    # Refuse before spending minutes collecting.
+    raise FileExistsError(f'{out} exists; pass --force to overwrite it')
+  num_envs = args.envs or max(1, args.steps // 1000)
+  ds = data.collect(args.robot, args.steps, num_envs=num_envs, seed=args.seed,
+                    progress=not args.no_progress)
+  path = ds.save(out, force=args.force)
+  size_mb = os.path.getsize(path) / 2**20
+  print(f'{args.robot}: {ds.num_tuples:,} transitions in {ds.num_envs} envs x '
+        f'{ds.steps_per_env} steps, {ds.num_episodes:,} episodes, '
+        f'{int(ds.terminated.sum()):,} falls, '
+        f'{ds.meta["collect_seconds"]:.1f} s -> {path} ({size_mb:.1f} MiB)')
+  return 0

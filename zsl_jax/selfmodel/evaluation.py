@@ -141,7 +141,13 @@ def evaluate(model, dataset, *, horizons: Sequence[int] = HORIZONS,
     totals = sums if totals is None else {
         k: totals[k] + sums[k] for k in totals}
     count = count + np.asarray(c)
-  count = np.maximum(np.asarray(count, np.float64), 1.0)
+  count = np.asarray(count, np.float64)
+  empty = [h for h in kept if count[h - 1] == 0]
+  if empty:
+    notes.append(f'horizons {empty}: no window stays in one episode that '
+                 'long (MSE reported as None)')
+  # A step no window reaches has no error: NaN, written as None.
+  count = np.where(count > 0, count, np.nan)
 
   names = list(dataset.sensor_names) or [
       f'dim_{i}' for i in range(dataset.state_size)]

@@ -44,9 +44,21 @@ class SelfModelConfig:
     decoder_layers: decoder hidden widths (ReLU), then a linear D output.
     predict_delta: the decoder outputs the change from the last state
       estimate (scaled by the data's change std) instead of the state itself.
-      Measured on hopper random data (CPU, 20k tuples, hidden 64, seq 50,
-      same epochs), normalised open-loop MSE at 1 / 10 / 50 steps:
-      see ``DELTA_MEASUREMENT`` below; the default follows it.
+      Off by default, by measurement (normalised open-loop MSE on held-out
+      rows at 1 / 10 / 50 / 100 steps; CPU, hidden 64, decoder 64, seq_len
+      50, batch 64, 25 batches an epoch, 40 epochs, seed 0):
+
+      * hopper random data, 20,000 tuples (50 rows, 401 episodes):
+        delta 0.0101 / 0.113 / 0.512 / 1.94, state 0.0195 / 0.111 / 0.395 /
+        1.39 (best validation L_seq 0.171 vs 0.153; "stays" 0.049 / 0.73 /
+        2.52 / 2.97, linear 0.0074 / 0.165 / 2.04 / 8.95).
+      * the tests' linear system (hidden 32, 60 epochs): delta 0.227 /
+        0.322 / 1.29, state 0.022 / 0.0016 / 0.0010 ("stays" 2.2 / 2.2 /
+        2.5).
+
+      Changes win the first step (the anchor carries the state), but their
+      errors integrate over the open loop; predicting the state is better
+      from 10 steps on, which is what imagined rollouts need.
     std_floor: smallest state std used for normalising, raw units.
   """
 
@@ -56,7 +68,7 @@ class SelfModelConfig:
   action_size: int = 0
   hidden_size: int = 256
   decoder_layers: tuple[int, ...] = (256,)
-  predict_delta: bool = True
+  predict_delta: bool = False
   std_floor: float = 1e-3
 
   def __post_init__(self):

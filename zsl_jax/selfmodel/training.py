@@ -12,6 +12,7 @@ one of the same seed does.
 from __future__ import annotations
 
 import dataclasses
+import functools
 import math
 import time
 from typing import Any, Callable
@@ -94,9 +95,10 @@ class FitConfig:
     return cls(**{k: v for k, v in d.items() if k in names})
 
 
-# Fields that may change when a fit resumes (they do not change what the
-# epochs already run computed).
-_RESUMABLE = ('max_epochs', 'patience')
+# Fields that may change when a fit resumes: they do not change what the
+# epochs already run computed (a lower learning rate or tighter clip is the
+# way on after a divergence). Resuming with the same settings is bit exact.
+_RESUMABLE = ('max_epochs', 'patience', 'learning_rate', 'grad_clip')
 
 
 def make_optimizer(fit_config: FitConfig) -> optax.GradientTransformation:
@@ -144,7 +146,8 @@ def _windows_batch(arrays, starts, n, normalizer):
 
 
 def make_epoch_fn(config: SelfModelConfig, fit_config: FitConfig):
-  """A jitted function running one epoch.
+  """A jitted function running one epoch (cached: fits of the same sizes,
+  e.g. a resumed one, reuse the compiled function).
 
   Returns:
     ``fn(params, opt_state, normalizer, arrays, starts, key) ->
@@ -152,9 +155,15 @@ def make_epoch_fn(config: SelfModelConfig, fit_config: FitConfig):
     dones) on device, ``starts`` [M, 2]; metrics are epoch means, plus
     ``finite`` (every minibatch loss was finite) and ``grad_norm``.
   """
-  opt = make_optimizer(fit_config)
-  n, b, num_batches = (fit_config.seq_len, fit_config.batch_size,
-                       fit_config.num_batches)
+  return _epoch_fn(config, fit_config.seq_len, fit_config.batch_size,
+                   fit_config.num_batches, fit_config.learning_rate,
+                   fit_config.grad_clip)
+
+
+@functools.lru_cache(maxsize=16)
+def _epoch_fn(config, n, b, num_batches, learning_rate, grad_clip):
+  opt = make_optimizer(FitConfig(learning_rate=learning_rate,
+                                 grad_clip=grad_clip))
 
   def loss_fn(params, batch, normalizer):
     return selfmodel_loss(params, batch, config=config, normalizer=normalizer)
@@ -176,7 +185,7 @@ def make_epoch_fn(config: SelfModelConfig, fit_config: FitConfig):
           params, batch, normalizer)
       updates, opt_state = opt.update(grads, opt_state, params)
       params = optax.apply_updates(params, updates)
-      metrics = dict(metrics, grad_norm=optax.global_norm(grads))
+      metrics = dict(metrics, grad_norm=optax.tree.norm(grads))
       return (params, opt_state), metrics
 
     (params, opt_state), metrics = jax.lax.scan(step, (params, opt_state),
@@ -192,7 +201,11 @@ def make_epoch_fn(config: SelfModelConfig, fit_config: FitConfig):
 def make_eval_fn(config: SelfModelConfig, fit_config: FitConfig):
   """A jitted ``fn(params, normalizer, arrays, starts [C, c, 2]) -> metrics``
   averaging the losses over chunks of validation windows."""
-  n = fit_config.seq_len
+  return _eval_fn(config, fit_config.seq_len)
+
+
+@functools.lru_cache(maxsize=16)
+def _eval_fn(config, n):
 
   @jax.jit
   def run_eval(params, normalizer, arrays, starts):
@@ -262,7 +275,7 @@ def _check_resume(record, config, fit_config, train, val, out_dir) -> None:
   if old != new:
     diff = {k: (old.get(k), new.get(k)) for k in new if old.get(k) != new[k]}
     raise ValueError(f'{where} was run with other fit settings {diff} '
-                     '(checkpoint, now); only max_epochs and patience may '
+                     f'(checkpoint, now); only {", ".join(_RESUMABLE)} may '
                      'change on resume')
 
 

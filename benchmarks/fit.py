@@ -1,0 +1,146 @@
+"""Benchmark: fitting the self-model to 100,000 random tuples of a robot.
+
+Reports training throughput (windows per second, after the compiling first
+epoch), time to the validation plateau (the best epoch) and the open-loop
+error reached at 1, 10, 50 and 100 steps, next to the "state stays" and
+least-squares linear baselines.
+
+  python benchmarks/fit.py --robot ant --out runs/bench_fit.json
+  python benchmarks/fit.py --all
+  python benchmarks/fit.py --tiny                  # CPU smoke run
+  python benchmarks/fit.py --data d.npz --tiny     # skip the collection
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from typing import Any
+
+import jax
+import numpy as np
+
+TINY = dict(steps=2000, num_envs=10, epochs=2, hidden=32, batch_size=16,
+            seq_len=20, windows_per_epoch=64, patience=2)
+
+
+def parse(argv=None) -> argparse.Namespace:
+  p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
+  p.add_argument('--robot', default='hopper')
+  p.add_argument('--all', action='store_true', help='every robot')
+  p.add_argument('--data', default=None,
+                 help='use this dataset .npz instead of collecting')
+  p.add_argument('--steps', type=int, default=100_000, help='tuples')
+  p.add_argument('--num-envs', type=int, default=100)
+  p.add_argument('--epochs', type=int, default=None, help='max epochs')
+  p.add_argument('--hidden', type=int, default=None)
+  p.add_argument('--batch-size', type=int, default=None)
+  p.add_argument('--seq-len', type=int, default=None)
+  p.add_argument('--windows-per-epoch', type=int, default=None)
+  p.add_argument('--patience', type=int, default=None)
+  p.add_argument('--seed', type=int, default=0)
+  p.add_argument('--tiny', action='store_true',
+                 help='tiny sizes for a CPU smoke run')
+  p.add_argument('--out', default=None, help='JSON results file')
+  args = p.parse_args(argv)
+  if args.tiny:
+    for k, v in TINY.items():
+      if k in ('steps', 'num_envs') or getattr(args, k) is None:
+        setattr(args, k, v)
+  return args
+
+
+def bench_one(robot: str | None, args) -> dict[str, Any]:
+  from zsl_jax import data as data_lib
+  from zsl_jax.selfmodel import FitConfig, SelfModelConfig, fit
+  t0 = time.perf_counter()
+  if args.data:
+    ds = data_lib.load(args.data)
+    collect_s = None
+  else:
+    ds = data_lib.collect(robot, args.steps, num_envs=args.num_envs,
+                          seed=args.seed)
+    collect_s = time.perf_counter() - t0
+  train, val = ds.split(val_fraction=0.05, seed=args.seed)
+  model_kw = {'hidden_size': args.hidden} if args.hidden else {}
+  if args.hidden:
+    model_kw['decoder_layers'] = (args.hidden,)
+  fit_kw = {k: v for k, v in (
+      ('max_epochs', args.epochs), ('batch_size', args.batch_size),
+      ('seq_len', args.seq_len), ('windows_per_epoch',
+                                  args.windows_per_epoch),
+      ('patience', args.patience), ('seed', args.seed)) if v is not None}
+  fit_config = FitConfig(**fit_kw)
+  if fit_config.seq_len > val.steps_per_env:
+    raise ValueError(f'rows of {val.steps_per_env} steps are shorter than '
+                     f'seq_len {fit_config.seq_len}; pass --seq-len')
+  t0 = time.perf_counter()
+  model, history = fit(train, val, SelfModelConfig(**model_kw), fit_config)
+  fit_s = time.perf_counter() - t0
+  report = model.evaluate(val, train=train)
+  secs = history['seconds']
+  wps = history['windows_per_s'][1:] or history['windows_per_s']
+  best = history['best_epoch']
+  return {
+      'robot': ds.robot, 'tuples': ds.num_tuples,
+      'train_tuples': train.num_tuples, 'val_tuples': val.num_tuples,
+      'episodes': ds.num_episodes, 'collect_s': collect_s, 'fit_s': fit_s,
+      'compile_and_first_epoch_s': secs[0] if secs else None,
+      'epochs': len(secs), 'best_epoch': best,
+      'windows_per_s': float(np.median(wps)) if wps else None,
+      'tuples_per_s': (float(np.median(wps)) * fit_config.seq_len
+                       if wps else None),
+      'time_to_plateau_s': float(sum(secs[:best + 1])) if best >= 0 else None,
+      'stop_reason': history['stop_reason'],
+      'best_val': history['best_val'],
+      'open_loop': {k: report[k]['mse'] for k in ('model', 'stays',
+                                                  'linear')},
+      'horizons': report['horizons'], 'notes': report['notes'],
+      'model_config': model.config.to_dict(),
+      'fit_config': fit_config.to_dict(),
+  }
+
+
+def table(results) -> str:
+  lines = []
+  for r in results:
+    lines.append(
+        f'{r["robot"]}: {r["tuples"]} tuples, {r["epochs"]} epochs, '
+        f'{r["windows_per_s"]:.0f} windows/s, plateau (best epoch '
+        f'{r["best_epoch"]}) after {r["time_to_plateau_s"]:.1f} s; '
+        f'{r["stop_reason"]}')
+    lines.append('  horizon       model       stays      linear')
+    for h in r['horizons']:
+      vals = [r['open_loop'][k][str(h)] for k in ('model', 'stays',
+                                                  'linear')]
+      lines.append(f'  {h:>7}' + ''.join(
+          f'{v:>12.4g}' if v is not None else f'{"inf":>12}' for v in vals))
+  return '\n'.join(lines)
+
+
+def main(argv=None) -> dict[str, Any]:
+  args = parse(argv)
+  from zsl_jax import envs
+  robots = sorted(envs.ROBOTS) if args.all else [args.robot]
+  if args.data:
+    robots = [None]
+  results = [bench_one(r, args) for r in robots]
+  dev = jax.devices()[0]
+  out = {'benchmark': 'selfmodel_fit', 'backend': jax.default_backend(),
+         'device': getattr(dev, 'device_kind', str(dev)),
+         'jax': jax.__version__, 'results': results}
+  print(table(results))
+  if args.out:
+    folder = os.path.dirname(os.path.abspath(args.out))
+    os.makedirs(folder, exist_ok=True)
+    with open(args.out, 'w') as f:
+      json.dump(out, f, indent=1)
+    print(f'wrote {args.out}')
+  return out
+
+
+if __name__ == '__main__':
+  main(sys.argv[1:])

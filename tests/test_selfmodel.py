@@ -1,0 +1,361 @@
+"""Tests of the self-model (zsl_jax.selfmodel): CPU, tiny sizes.
+
+Fitted models are shared through module-scoped fixtures; all data is a
+synthetic stable linear system s' = M s + B a laid out as hopper data (real
+hopper sensor names, D=10, A=3), with episode ends so masking is exercised.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.util
+import json
+import pathlib
+import warnings
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+from zsl_jax import data as data_lib
+from zsl_jax import envs
+from zsl_jax.selfmodel import (FitConfig, Normalizer, SelfModel,
+                               SelfModelConfig, fit)
+from zsl_jax.selfmodel import checkpoints, losses
+from zsl_jax.selfmodel.training import all_starts
+
+NAMES = envs.sensor_spec('hopper').names
+D, A = len(NAMES), 3
+SMALL = SelfModelConfig(hidden_size=32, decoder_layers=(32,))
+FIT = FitConfig(seq_len=50, batch_size=32, windows_per_epoch=32 * 20,
+                max_epochs=60, patience=60, learning_rate=3e-3,
+                val_windows=256, val_batch_size=128)
+
+
+def linear_dataset(num_envs=24, steps=80, seed=0, episode=(40, 120),
+                   robot='hopper', names=NAMES, scale=None):
+  """Rows of a stable linear system with random episode lengths."""
+  rng = np.random.default_rng(seed)
+  sysrng = np.random.default_rng(123)  # the same system for every seed
+  d = len(names)
+  m = sysrng.normal(size=(d, d))
+  m = 0.9 * m / np.abs(np.linalg.eigvals(m)).max()
+  b = sysrng.normal(size=(d, A)) * 0.5
+  scale = np.ones(d) if scale is None else scale
+  obs, acts, nxt, dones = [], [], [], []
+  s = rng.normal(size=(num_envs, d))
+  left = rng.integers(*episode, size=num_envs)
+  for _ in range(steps):
+    a = rng.uniform(-1, 1, size=(num_envs, A))
+    s1 = s @ m.T + a @ b.T
+    left = left - 1
+    done = left <= 0
+    obs.append(s), acts.append(a), nxt.append(s1), dones.append(done)
+    s = np.where(done[:, None], rng.normal(size=(num_envs, d)), s1)
+    left = np.where(done, rng.integers(*episode, size=num_envs), left)
+  f = lambda x: (np.stack(x, 1) * (scale if x is not acts else 1)).astype(
+      np.float32)
+  dones = np.stack(dones, 1)
+  return data_lib.Dataset(
+      obs=f(obs), actions=np.stack(acts, 1).astype(np.float32),
+      next_obs=f(nxt), dones=dones, terminated=dones.copy(),
+      meta={'robot': robot, 'sensor_names': list(names), 'action_size': A,
+            'seed': seed})
+
+
+@pytest.fixture(scope='module')
+def dataset():
+  # Unequal scales per dim: the normaliser must even them out.
+  return linear_dataset(scale=np.linspace(0.1, 10.0, D))
+
+
+@pytest.fixture(scope='module')
+def split(dataset):
+  return dataset.split(num_val_envs=4)
+
+
+@pytest.fixture(scope='module')
+def fitted(split):
+  train, val = split
+  return fit(train, val, SMALL, FIT)
+
+
+@pytest.fixture(scope='module')
+def model(split):
+  train, _ = split
+  config = SMALL.for_data('hopper', NAMES, D, A)
+  norm = Normalizer.fit(train.obs, train.next_obs)
+  return SelfModel.create(config, jax.random.PRNGKey(1), norm)
+
+
+# -- the model ----------------------------------------------------------------
+def test_shapes_and_dtypes(model):
+  h = model.init_hidden(batch_shape=())
+  h = model.observe(h, jnp.ones((D,)))
+  h, s = model.predict(h, jnp.zeros((A,)))
+  assert s.shape == (D,) and s.dtype == jnp.float32
+  h = model.init_hidden(batch_shape=(5, 2))
+  assert all(x.shape[:2] == (5, 2) for x in jax.tree_util.tree_leaves(h))
+  h = model.observe(h, jnp.ones((5, 2, D)))
+  h, s = model.predict(h, jnp.zeros((5, 2, A)))
+  assert s.shape == (5, 2, D) and s.dtype == jnp.float32
+  states = model.imagine(jnp.ones((4, D)), jnp.zeros((4, 7, A)))
+  assert states.shape == (4, 7, D) and states.dtype == jnp.float32
+  assert model.config.state_size == D and model.config.action_size == A
+  assert model.config.robot == 'hopper'
+  assert model.config.sensor_names == NAMES
+
+
+def test_imagine_equals_predict_loop(model, split):
+  train, _ = split
+  s0 = jnp.asarray(train.obs[:6, 0])
+  acts = jnp.asarray(train.actions[:6, :12])
+  states = model.imagine(s0, acts)
+  h = model.observe(model.init_hidden((6,)), s0)
+  loop = []
+  for t in range(12):
+    h, s = model.predict(h, acts[:, t])
+    loop.append(s)
+  np.testing.assert_allclose(states, jnp.stack(loop, 1), rtol=1e-5,
+                             atol=1e-5)
+  # Not a constant map: the actions matter.
+  other = model.imagine(s0, -acts)
+  assert float(jnp.abs(other - states).max()) > 1e-4
+
+
+def test_jit_and_vmap(model):
+  rng = np.random.default_rng(0)
+  s0 = jnp.asarray(rng.normal(size=(8, D)), jnp.float32)
+  acts = jnp.asarray(rng.uniform(-1, 1, size=(8, 5, A)), jnp.float32)
+  eager = model.imagine(s0, acts)
+  jitted = jax.jit(lambda m, s, a: m.imagine(s, a))(model, s0, acts)
+  closed = jax.jit(lambda s, a: model.imagine(s, a))(s0, acts)
+  np.testing.assert_allclose(jitted, eager, rtol=1e-5, atol=1e-5)
+  np.testing.assert_allclose(closed, eager, rtol=1e-5, atol=1e-5)
+  # vmap over single windows equals the batched call.
+  one = jax.vmap(lambda s, a: model.imagine(s[None], a[None])[0])(s0, acts)
+  np.testing.assert_allclose(one, eager, rtol=1e-5, atol=1e-5)
+
+  @jax.jit
+  def step(h, s, a):
+    return model.predict(model.observe(h, s), a)
+
+  h, s = jax.vmap(step)(model.init_hidden((8,)), s0, acts[:, 0])
+  np.testing.assert_allclose(s, eager[:, 0], rtol=1e-5, atol=1e-5)
+  assert h['gru'].shape == (8, SMALL.hidden_size)
+
+
+def test_rollout(model):
+  s0 = jnp.zeros((3, D))
+  policy = lambda obs, key: jax.random.uniform(key, (obs.shape[0], A),
+                                               minval=-1, maxval=1)
+  states, actions = jax.jit(model.rollout, static_argnums=(0, 2))(
+      policy, s0, 9, jax.random.PRNGKey(0))
+  assert states.shape == (3, 9, D) and actions.shape == (3, 9, A)
+  np.testing.assert_allclose(model.imagine(s0, actions), states, rtol=1e-5,
+                             atol=1e-5)
+
+
+def test_loss_masks_steps_after_episode_end(model, split):
+  train, _ = split
+  starts = jnp.asarray(all_starts(train, 10)[:64])
+  s0, acts, tg = data_lib.gather_windows(train.obs, train.actions,
+                                         train.next_obs, starts, 10)
+  full = jnp.ones((64, 10), bool)
+  batch = losses.normalize_batch(model.normalizer, s0, acts, tg, full)
+  loss, metrics = losses.selfmodel_loss(model.params, batch,
+                                        config=model.config,
+                                        normalizer=model.normalizer)
+  assert set(metrics) >= {'loss', 'recon', 'single', 'seq'}
+  np.testing.assert_allclose(
+      loss, (metrics['recon'] + metrics['single'] + metrics['seq']) / 3,
+      rtol=1e-6)
+  # Garbage beyond the mask changes nothing.
+  mask = full.at[:, 5:].set(False)
+  junk = tg.at[:, 5:].set(1e6)
+  a = losses.selfmodel_loss(
+      model.params, losses.normalize_batch(model.normalizer, s0, acts, tg,
+                                           mask),
+      config=model.config, normalizer=model.normalizer)[0]
+  b = losses.selfmodel_loss(
+      model.params, losses.normalize_batch(model.normalizer, s0, acts, junk,
+                                           mask),
+      config=model.config, normalizer=model.normalizer)[0]
+  np.testing.assert_allclose(a, b, rtol=1e-6)
+  assert abs(float(a) - float(loss)) > 1e-6
+
+
+# -- fitting ------------------------------------------------------------------
+def test_losses_decrease(fitted):
+  _, history = fitted
+  for k in ('train_loss', 'train_seq', 'val_seq'):
+    assert history[k][-1] < 0.5 * history[k][0], (k, history[k])
+  assert history['best_epoch'] >= 0 and np.isfinite(history['best_val'])
+
+
+def test_learns_linear_system(fitted, split):
+  model, _ = fitted
+  train, val = split
+  report = model.evaluate(val, train=train)
+  json.dumps(report, allow_nan=False)  # plain JSON
+  assert report['horizons'] == [1, 10, 50]
+  assert report['skipped'] == [100] and report['notes']
+  for h in ('1', '10', '50'):
+    ours, stays = report['model']['mse'][h], report['stays']['mse'][h]
+    assert ours < 0.25 * stays, (h, ours, stays)
+  assert report['model']['mse']['10'] < 0.1
+  # The least-squares baseline is exact on a linear system.
+  assert report['linear']['mse']['10'] < 1e-3
+  assert set(report['model']['per_dim']['10']) == set(NAMES)
+  assert len(report['model']['curve']) == 50
+
+
+def test_checkpoint_round_trip(fitted, split, tmp_path):
+  model, _ = fitted
+  _, val = split
+  folder = model.save(str(tmp_path / 'm'))
+  assert pathlib.Path(folder).is_dir()
+  loaded = SelfModel.load(str(tmp_path / 'm'))
+  assert loaded.config == model.config
+  same = jax.tree_util.tree_map(lambda a, b: bool(np.array_equal(a, b)),
+                                (model.params, model.normalizer,
+                                 model.linear),
+                                (loaded.params, loaded.normalizer,
+                                 loaded.linear))
+  assert all(jax.tree_util.tree_leaves(same))
+  s0 = jnp.asarray(val.obs[:, 0])
+  acts = jnp.asarray(val.actions[:, :15])
+  np.testing.assert_array_equal(model.imagine(s0, acts),
+                                loaded.imagine(s0, acts))
+
+
+RESUME = dataclasses.replace(FIT, max_epochs=4, patience=10)
+
+
+class _Interrupt(Exception):
+  pass
+
+
+@pytest.fixture(scope='module')
+def resumed(split, tmp_path_factory):
+  """(uninterrupted model, history), (resumed model, history), out_dir."""
+  train, val = split
+  whole = fit(train, val, SMALL, RESUME)
+  out = str(tmp_path_factory.mktemp('resume') / 'model')
+
+  def stop_after_two(epoch, metrics):
+    if epoch == 1:
+      raise _Interrupt
+
+  with pytest.raises(_Interrupt):
+    fit(train, val, SMALL, RESUME, out_dir=out, progress_fn=stop_after_two)
+  seen = []
+  again = fit(train, val, SMALL, RESUME, out_dir=out,
+              progress_fn=lambda e, m: seen.append(e))
+  assert seen == [2, 3]  # only the epochs left ran
+  return whole, again, out
+
+
+def test_resume_is_bit_exact(resumed):
+  (m1, h1), (m2, h2), out = resumed
+  assert h2['resumed_from'] == 2 and h1['resumed_from'] is None
+  same = jax.tree_util.tree_map(lambda a, b: bool(np.array_equal(a, b)),
+                                m1.params, m2.params)
+  assert all(jax.tree_util.tree_leaves(same))
+  assert h1['val_seq'] == h2['val_seq']
+  assert h1['train_loss'] == h2['train_loss']
+  # The fit's folder loads as a model.
+  m3 = SelfModel.load(out)
+  assert all(jax.tree_util.tree_leaves(jax.tree_util.tree_map(
+      lambda a, b: bool(np.array_equal(a, b)), m1.params, m3.params)))
+
+
+def test_resume_refuses_other_data(resumed, split):
+  _, _, out = resumed
+  train, val = split
+  other = linear_dataset(seed=7).split(num_val_envs=4)
+  with pytest.raises(ValueError, match='fingerprint'):
+    fit(other[0], other[1], SMALL, RESUME, out_dir=out)
+  walker = envs.sensor_spec('walker2d').names
+  w = linear_dataset(robot='walker2d', names=walker).split(num_val_envs=4)
+  with pytest.raises(ValueError, match='robot'):
+    fit(w[0], w[1], SMALL, RESUME, out_dir=out)
+  with pytest.raises(ValueError, match='fit settings'):
+    fit(train, val, SMALL, dataclasses.replace(RESUME, seed=3), out_dir=out)
+
+
+def test_nan_in_data_is_reported(split):
+  train, val = split
+  obs = train.obs.copy()
+  obs[2, 17, 4] = np.nan
+  bad = dataclasses.replace(train, obs=obs)
+  with pytest.raises(ValueError, match=r'non-finite.*obs.*env 2, step 17'):
+    fit(bad, val, SMALL, RESUME)
+
+
+def test_rows_shorter_than_seq_len_are_refused(split):
+  train, val = split
+  with pytest.raises(ValueError, match='seq_len'):
+    fit(train, val, SMALL, dataclasses.replace(RESUME, seq_len=500))
+
+
+def test_divergence_stops_and_keeps_checkpoint(split, tmp_path):
+  train, val = split
+  out = str(tmp_path / 'div')
+  good, _ = fit(train, val, SMALL, dataclasses.replace(RESUME, max_epochs=2),
+                out_dir=out)
+  # Resume with a learning rate that blows the params up in epoch 2.
+  boom = dataclasses.replace(RESUME, learning_rate=1e30, grad_clip=1e30)
+  with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter('always')
+    model, history = fit(train, val, SMALL, boom, out_dir=out)
+  assert history['stop_reason'].startswith('diverged in epoch 2'), history
+  assert any('diverged' in str(w.message) for w in caught)
+  assert len(history['val_seq']) == 2  # the bad epoch is not recorded
+  mngr = checkpoints.manager(out)
+  assert mngr.latest_step() == 2
+  mngr.close()
+  for m in (model, checkpoints.load_training_model(out)):
+    assert all(jax.tree_util.tree_leaves(jax.tree_util.tree_map(
+        lambda a, b: bool(np.array_equal(a, b)), good.params, m.params)))
+
+
+# -- CLI and benchmark ----------------------------------------------------------
+def test_cli_fit(split, tmp_path, capsys):
+  from zsl_jax import cli
+  train, _ = split
+  path = linear_dataset(num_envs=20, steps=40).save(str(tmp_path / 'd.npz'))
+  out = tmp_path / 'run'
+  rc = cli.main(['fit', '--data', path, '--out', str(out), '--epochs', '2',
+                 '--batch-size', '16', '--seq-len', '20', '--hidden', '16',
+                 '--windows-per-epoch', '64', '--no-progress'])
+  assert rc == 0
+  report = json.loads((out / 'open_loop_error.json').read_text())
+  assert report['fit']['epochs_run'] == 2
+  assert report['model_config']['hidden_size'] == 16
+  assert report['fit_config']['learning_rate'] == FitConfig().learning_rate
+  assert (out / 'open_loop_error.png').stat().st_size > 1000
+  assert SelfModel.load(str(out)).config.hidden_size == 16
+  rc = cli.main(['fit', '--data', path, '--out', str(tmp_path / 'r2'),
+                 '--seq-len', '500', '--no-progress'])
+  assert rc == 2 and 'seq_len' in capsys.readouterr().err
+
+
+def test_benchmark_smoke(tmp_path):
+  path = pathlib.Path(__file__).resolve().parents[1] / 'benchmarks' / 'fit.py'
+  spec = importlib.util.spec_from_file_location('bench_fit', path)
+  bench = importlib.util.module_from_spec(spec)
+  spec.loader.exec_module(bench)
+  data_path = linear_dataset(num_envs=20, steps=40).save(
+      str(tmp_path / 'd.npz'))
+  out = tmp_path / 'bench.json'
+  result = bench.main(['--tiny', '--data', data_path, '--hidden', '16',
+                       '--out', str(out)])
+  written = json.loads(out.read_text())
+  assert written == json.loads(json.dumps(result))
+  (r,) = written['results']
+  assert r['robot'] == 'hopper' and r['epochs'] == 2
+  assert r['windows_per_s'] > 0 and r['time_to_plateau_s'] > 0
+  assert set(r['open_loop']) == {'model', 'stays', 'linear'}
+  assert set(r['open_loop']['model']) == {'1', '10'}

@@ -1,0 +1,136 @@
+"""``zsl fit``: fit a self-model to a collected dataset.
+
+  zsl fit --data data/ant.npz --out runs/ant/model [--epochs N ...]
+
+Writes the checkpoints and model to ``--out`` (a fit there is resumed), the
+evaluate() report beside them as ``open_loop_error.json`` and its plot as
+``open_loop_error.png``. Only options given override ``FitConfig`` and
+``SelfModelConfig`` defaults.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import os
+from typing import Any
+
+# --option -> (config, field); None defaults mean "not given".
+_FIT_OPTIONS = {
+    'epochs': 'max_epochs', 'batch_size': 'batch_size', 'seq_len': 'seq_len',
+    'seed': 'seed', 'lr': 'learning_rate', 'patience': 'patience',
+    'windows_per_epoch': 'windows_per_epoch', 'grad_clip': 'grad_clip',
+}
+_MODEL_OPTIONS = {'hidden': 'hidden_size'}
+
+
+def register(subparsers) -> None:
+  p = subparsers.add_parser(
+      'fit', help='fit a self-model to random-rollout data',
+      description='Fit the corrector/predictor/decoder self-model to a '
+      'dataset written by `zsl collect`; resumes a fit found in --out.')
+  p.add_argument('--data', required=True, help='dataset .npz')
+  p.add_argument('--out', required=True, help='model/checkpoint folder')
+  p.add_argument('--epochs', type=int, default=None, help='max epochs')
+  p.add_argument('--batch-size', type=int, default=None)
+  p.add_argument('--seq-len', type=int, default=None,
+                 help='open-loop window n of the sequence loss')
+  p.add_argument('--seed', type=int, default=None)
+  p.add_argument('--lr', type=float, default=None, help='learning rate')
+  p.add_argument('--patience', type=int, default=None)
+  p.add_argument('--windows-per-epoch', type=int, default=None)
+  p.add_argument('--grad-clip', type=float, default=None)
+  p.add_argument('--hidden', type=int, default=None, help='GRU width')
+  p.add_argument('--decoder', type=str, default=None,
+                 help='decoder hidden widths, comma separated (e.g. 256)')
+  p.add_argument('--target', choices=('delta', 'state'), default=None,
+                 help='decoder predicts the change of state or the state')
+  p.add_argument('--val-fraction', type=float, default=0.05,
+                 help='share of env rows held out for validation')
+  p.add_argument('--no-progress', action='store_true')
+  p.set_defaults(func=run)
+
+
+def configs_from_args(args) -> tuple[Any, Any]:
+  """(SelfModelConfig, FitConfig) with only the options given overridden."""
+  from zsl_jax.selfmodel import FitConfig, SelfModelConfig
+  fit_kw = {f: getattr(args, o) for o, f in _FIT_OPTIONS.items()
+            if getattr(args, o, None) is not None}
+  model_kw = {f: getattr(args, o) for o, f in _MODEL_OPTIONS.items()
+              if getattr(args, o, None) is not None}
+  if getattr(args, 'decoder', None):
+    try:
+      model_kw['decoder_layers'] = tuple(
+          int(w) for w in args.decoder.split(',') if w.strip())
+    except ValueError:
+      raise ValueError(f'--decoder takes comma-separated widths, got '
+                       f'{args.decoder!r}') from None
+  if getattr(args, 'target', None):
+    model_kw['predict_delta'] = args.target == 'delta'
+  return SelfModelConfig(**model_kw), FitConfig(**fit_kw)
+
+
+def plot_open_loop(report: dict[str, Any], path: str, title: str = '') -> str:
+  """Open-loop error vs horizon of the model and both baselines (PNG)."""
+  import matplotlib
+  matplotlib.use('Agg')
+  import matplotlib.pyplot as plt
+  fig, ax = plt.subplots(figsize=(6, 4))
+  labels = {'model': 'self-model', 'stays': 'state stays',
+            'linear': 'linear (least squares)'}
+  for k, label in labels.items():
+    curve = report[k]['curve']
+    steps = [i + 1 for i, v in enumerate(curve) if v is not None]
+    ax.plot(steps, [v for v in curve if v is not None], label=label)
+  ax.set_xlabel('open-loop steps')
+  ax.set_ylabel('MSE (normalised state)')
+  ax.set_yscale('log')
+  ax.set_title(title or f'{report["robot"]}: open-loop error')
+  ax.grid(True, alpha=0.3)
+  ax.legend()
+  fig.tight_layout()
+  fig.savefig(path, dpi=120)
+  plt.close(fig)
+  return path
+
+
+def summary_table(report: dict[str, Any]) -> str:
+  rows = ['horizon  ' + ''.join(f'{k:>12}' for k in ('model', 'stays',
+                                                       'linear'))]
+  for h in report['horizons']:
+    vals = [report[k]['mse'][str(h)] for k in ('model', 'stays', 'linear')]
+    rows.append(f'{h:>7}  ' + ''.join(
+        f'{v:>12.4g}' if v is not None else f'{"inf":>12}' for v in vals))
+  return '\n'.join(rows)
+
+
+def run(args) -> int:
+  from zsl_jax import data as data_lib
+  from zsl_jax.selfmodel import fit
+  model_config, fit_config = configs_from_args(args)
+  ds = data_lib.load(args.data)
+  train, val = ds.split(val_fraction=args.val_fraction)
+  print(f'{ds.robot}: {train.num_tuples} train tuples ({train.num_envs} '
+        f'rows), {val.num_tuples} validation tuples ({val.num_envs} rows)')
+  model, history = fit(train, val, model_config, fit_config,
+                       out_dir=args.out, progress=not args.no_progress)
+  report = model.evaluate(val, train=train)
+  report['fit'] = {k: history[k] for k in (
+      'best_epoch', 'best_val', 'monitor', 'stop_reason', 'epochs_run',
+      'resumed_from')}
+  report['model_config'] = model.config.to_dict()
+  report['fit_config'] = dataclasses.asdict(fit_config)
+  os.makedirs(args.out, exist_ok=True)
+  json_path = os.path.join(args.out, 'open_loop_error.json')
+  with open(json_path, 'w') as f:
+    json.dump(report, f, indent=1)
+  png = plot_open_loop(report, os.path.join(args.out, 'open_loop_error.png'))
+  print(f'stopped: {history["stop_reason"]}; best epoch '
+        f'{history["best_epoch"]} (validation {history["monitor"]} '
+        f'{history["best_val"]:.4g})')
+  print(summary_table(report))
+  for note in report['notes']:
+    print('note:', note)
+  print(f'model: {args.out}\nreport: {json_path}\nplot: {png}')
+  return 0

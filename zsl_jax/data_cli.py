@@ -44,6 +44,9 @@ def register(sub) -> None:
   p.add_argument('--envs', type=positive_int, default=None,
                  help='envs stepped in parallel (default: steps / 1000, at '
                  'least 1)')
+  p.add_argument('--episode-length', type=positive_int, default=None,
+                 help='steps before a reset (default: the robot\'s, see '
+                 'zsl_jax.envs.robots)')
   p.add_argument('--seed', type=int, default=0)
   p.add_argument('--out', required=True, help='output .npz file')
   p.add_argument('--force', action='store_true',
@@ -59,8 +62,11 @@ def run(args) -> int:
     # Refuse before spending minutes collecting.
     raise FileExistsError(f'{out} exists; pass --force to overwrite it')
   num_envs = args.envs or max(1, args.steps // 1000)
+  env_kwargs = {}
+  if args.episode_length is not None:
+    env_kwargs['episode_length'] = args.episode_length
   ds = data.collect(args.robot, args.steps, num_envs=num_envs, seed=args.seed,
-                    progress=not args.no_progress)
+                    progress=not args.no_progress, **env_kwargs)
   path = ds.save(out, force=args.force)
   size_mb = os.path.getsize(path) / 2**20
   print(f'{args.robot}: {ds.num_tuples:,} transitions in {ds.num_envs} envs x '

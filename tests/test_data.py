@@ -1,0 +1,186 @@
+"""Random-rollout datasets: collection, windows, split, files, bad input."""
+
+import json
+import os
+import zipfile
+
+import numpy as np
+import pytest
+
+from zsl_jax import cli, data, envs
+
+# Short episodes force resets inside the data.
+EPISODE = 7
+
+
+@pytest.fixture(scope='module')
+def hopper_data():
+  # Default block and reset stretch: `zsl collect` below compiles the same
+  # program, so the CPU compiles it once (persistent cache).
+  return data.collect('hopper', 240, num_envs=4, seed=3,
+                      episode_length=EPISODE)
+
+
+def test_collect_shapes_and_metadata(hopper_data):
+  ds = hopper_data
+  spec = envs.sensor_spec('hopper')
+  assert ds.obs.shape == (4, 60, spec.size) and ds.next_obs.shape == ds.obs.shape
+  assert ds.actions.shape == (4, 60, 3) and ds.dones.shape == (4, 60)
+  assert ds.obs.dtype == np.float32 and ds.dones.dtype == bool
+  assert np.isfinite(ds.obs).all() and np.isfinite(ds.next_obs).all()
+  assert np.abs(ds.actions).max() <= 1.0 and ds.actions.std() > 0.3
+  assert ds.meta['robot'] == 'hopper' and ds.sensor_names == spec.names
+  assert ds.meta['seed'] == 3 and ds.num_tuples == 240
+  assert ds.meta['versions']['mujoco-mjx'] != 'not installed'
+  s, a, s2 = ds.tuples()
+  assert s.shape == (240, spec.size) and a.shape == (240, 3)
+
+
+def test_auto_reset_and_stream_continuity(hopper_data):
+  ds = hopper_data
+  # Episodes end at the time limit (or earlier, by a fall).
+  assert ds.dones.any(axis=1).all()
+  gaps = [np.diff(np.flatnonzero(row)) for row in ds.dones]
+  assert max(g.max() for g in gaps if len(g)) <= EPISODE
+  # Within an episode, the next state is the following row entry ...
+  cont = ~ds.dones[:, :-1]
+  np.testing.assert_array_equal(ds.obs[:, 1:][cont], ds.next_obs[:, :-1][cont])
+  # ... and after an end, the next entry is a fresh reset near standing.
+  z = ds.obs[:, 1:, envs.sensor_spec('hopper').index('z')][ds.dones[:, :-1]]
+  assert np.all(np.abs(z - envs.get_robot('hopper').standing_height) < 0.02)
+
+
+def test_windows_never_cross_a_reset(hopper_data):
+  ds = hopper_data
+  for n in (1, 3, EPISODE):
+    starts = ds.window_starts(n)
+    assert len(starts)
+    for e, t in starts:
+      assert not ds.dones[e, t:t + n - 1].any()  # last step may end it
+    s0, acts, targets = ds.windows(starts, n)
+    e, t = starts[-1]
+    np.testing.assert_array_equal(s0[-1], ds.obs[e, t])
+    np.testing.assert_array_equal(acts[-1], ds.actions[e, t:t + n])
+    np.testing.assert_array_equal(targets[-1], ds.next_obs[e, t:t + n])
+  # Longer than any episode: no window at all.
+  assert len(ds.window_starts(EPISODE + 1)) == 0
+
+
+def test_window_starts_on_hand_made_resets():
+  dones = np.zeros((2, 10), bool)
+  dones[0, 3] = True  # episode 0..3, then 4..9
+  ds = data.Dataset(obs=np.zeros((2, 10, 1), np.float32),
+                    actions=np.zeros((2, 10, 1), np.float32),
+                    next_obs=np.zeros((2, 10, 1), np.float32), dones=dones,
+                    terminated=dones.copy(), meta={})
+  starts = {tuple(x) for x in ds.window_starts(4)}
+  row0 = {t for e, t in starts if e == 0}
+  assert row0 == {0, 4, 5, 6}
+  assert {t for e, t in starts if e == 1} == set(range(7))
+  mask = np.asarray(data.window_mask(dones, np.array([[0, 2], [1, 0]]), 4))
+  np.testing.assert_array_equal(mask, [[1, 1, 0, 0], [1, 1, 1, 1]])
+
+
+def test_split_is_by_trajectory(hopper_data):
+  train, val = hopper_data.split(num_val_envs=1, seed=0)
+  assert train.num_envs == 3 and val.num_envs == 1
+  assert train.meta['part'] == 'train' and val.meta['num_tuples'] == 60
+  rows = [next(i for i in range(4) if np.array_equal(hopper_data.obs[i], r))
+          for r in np.concatenate([train.obs, val.obs])]
+  assert sorted(rows) == [0, 1, 2, 3]
+  with pytest.raises(ValueError, match='num_val_envs'):
+    hopper_data.split(num_val_envs=4)
+
+
+def test_same_seed_same_data(hopper_data):
+  again = data.collect('hopper', 240, num_envs=4, seed=3,
+                       episode_length=EPISODE)
+  for k in ('obs', 'actions', 'next_obs', 'dones'):
+    np.testing.assert_array_equal(getattr(again, k), getattr(hopper_data, k))
+  other = data.collect('hopper', 240, num_envs=4, seed=4,
+                       episode_length=EPISODE)
+  assert not np.array_equal(other.actions, hopper_data.actions)
+
+
+def test_save_load_round_trip_is_exact(hopper_data, tmp_path):
+  path = hopper_data.save(str(tmp_path / 'hopper'))
+  assert path.endswith('.npz')
+  back = data.load(path, robot='hopper')
+  for k in ('obs', 'actions', 'next_obs', 'dones', 'terminated'):
+    np.testing.assert_array_equal(getattr(back, k), getattr(hopper_data, k))
+    assert getattr(back, k).dtype == getattr(hopper_data, k).dtype
+  assert back.meta['seed'] == 3 and back.fingerprint() == hopper_data.fingerprint()
+  with np.load(path, allow_pickle=False) as f:  # no pickle needed
+    assert json.loads(str(f['meta']))['robot'] == 'hopper'
+  with pytest.raises(FileExistsError, match='--force'):
+    hopper_data.save(path)
+  hopper_data.save(path, force=True)
+
+
+def test_bad_files_give_clear_errors(hopper_data, tmp_path):
+  path = hopper_data.save(str(tmp_path / 'good.npz'))
+  blob = open(path, 'rb').read()
+  truncated = tmp_path / 'truncated.npz'
+  truncated.write_bytes(blob[:len(blob) // 2])
+  with pytest.raises(ValueError, match='truncated or corrupt'):
+    data.load(str(truncated))
+  with pytest.raises(ValueError, match='holds hopper data, not ant'):
+    data.load(path, robot='ant')
+  with pytest.raises(FileNotFoundError):
+    data.load(str(tmp_path / 'missing.npz'))
+  # A file whose sensor layout is not the robot's.
+  renamed = data.Dataset(
+      **{k: getattr(hopper_data, k) for k in
+         ('obs', 'actions', 'next_obs', 'dones', 'terminated')},
+      meta=dict(hopper_data.meta,
+                sensor_names=list(reversed(hopper_data.sensor_names))))
+  other = renamed.save(str(tmp_path / 'layout.npz'))
+  with pytest.raises(ValueError, match='sensor layout'):
+    data.load(other)
+  not_ours = tmp_path / 'other.npz'
+  np.savez(not_ours, x=np.zeros(3))
+  with pytest.raises(ValueError, match='not a zsl_jax dataset'):
+    data.load(str(not_ours))
+
+
+def test_interrupted_save_leaves_no_file(hopper_data, tmp_path, monkeypatch):
+  def boom(*args, **kwargs):
+    raise KeyboardInterrupt
+
+  monkeypatch.setattr(np, 'savez', boom)
+  with pytest.raises(KeyboardInterrupt):
+    hopper_data.save(str(tmp_path / 'x.npz'))
+  assert os.listdir(tmp_path) == []
+
+
+def test_non_positive_counts_are_refused():
+  for kwargs in ({'num_steps': 0}, {'num_steps': 10, 'num_envs': -1}):
+    with pytest.raises(ValueError, match='positive'):
+      data.collect('hopper', **{'num_envs': 2, **kwargs})
+
+
+def test_cli_collect(hopper_data, tmp_path, capsys):
+  out = str(tmp_path / 'cli.npz')
+  args = ['collect', '--robot', 'hopper', '--steps', '240', '--envs', '4',
+          '--episode-length', str(EPISODE), '--seed', '3', '--out', out,
+          '--no-progress']
+  assert cli.main(args) == 0
+  line = capsys.readouterr().out.strip()
+  assert 'hopper: 240 transitions in 4 envs x 60 steps' in line and out in line
+  np.testing.assert_array_equal(data.load(out).obs, hopper_data.obs)
+  # An existing file is kept without --force.
+  assert cli.main(args) == 2
+  assert '--force' in capsys.readouterr().err
+  assert cli.main(args + ['--force']) == 0
+
+
+@pytest.mark.parametrize('argv, message', [
+    (['--robot', 'dog'], 'valid robots: hopper, halfcheetah, walker2d, ant, '
+     'humanoid'),
+    (['--robot', 'ant', '--steps', '0'], 'must be positive'),
+    (['--robot', 'ant', '--envs', '-3'], 'must be positive'),
+])
+def test_cli_refuses_bad_arguments(argv, message, tmp_path, capsys):
+  with pytest.raises(SystemExit) as e:
+    cli.main(['collect', '--out', str(tmp_path / 'x.npz')] + argv)
+  assert e.value.code == 2 and message in capsys.readouterr().err

@@ -53,12 +53,26 @@ def parse(argv=None) -> argparse.Namespace:
   return args
 
 
+def load_data(path: str):
+  """``zsl_jax.data.load``, or, where MuJoCo is not installed (a bare GPU
+  machine), the arrays read without the sensor-layout check."""
+  from zsl_jax import data as data_lib
+  try:
+    return data_lib.load(path)
+  except ModuleNotFoundError as e:
+    print(f'note: {e.name} missing, reading {path} without layout checks')
+    with np.load(path, allow_pickle=False) as f:
+      meta = json.loads(str(f['meta']))
+      return data_lib.Dataset(**{k: f[k] for k in data_lib._ARRAYS},
+                              meta=meta)
+
+
 def bench_one(robot: str | None, args) -> dict[str, Any]:
   from zsl_jax import data as data_lib
   from zsl_jax.selfmodel import FitConfig, SelfModelConfig, fit
   t0 = time.perf_counter()
   if args.data:
-    ds = data_lib.load(args.data)
+    ds = load_data(args.data)
     collect_s = None
   else:
     ds = data_lib.collect(robot, args.steps, num_envs=args.num_envs,
@@ -123,8 +137,11 @@ def table(results) -> str:
 
 def main(argv=None) -> dict[str, Any]:
   args = parse(argv)
-  from zsl_jax import envs
-  robots = sorted(envs.ROBOTS) if args.all else [args.robot]
+  if args.all:
+    from zsl_jax import envs
+    robots = sorted(envs.ROBOTS)
+  else:
+    robots = [args.robot]
   if args.data:
     robots = [None]
   results = [bench_one(r, args) for r in robots]

@@ -52,6 +52,10 @@ class SelfModelConfig:
         delta 0.0101 / 0.113 / 0.512 / 1.94, state 0.0195 / 0.111 / 0.395 /
         1.39 (best validation L_seq 0.171 vs 0.153; "stays" 0.049 / 0.73 /
         2.52 / 2.97, linear 0.0074 / 0.165 / 2.04 / 8.95).
+      * the same data, other validation rows, seed 1, 80 epochs: delta
+        0.0084 / 0.088 / 0.756 / 1.55, state 0.0117 / 0.078 / 0.373 / 0.44
+        (best validation L_seq 0.183 vs 0.116). Few random hopper episodes
+        last 100 steps: the 100-step figures rest on a handful of windows.
       * the tests' linear system (hidden 32, 60 epochs): delta 0.227 /
         0.322 / 1.29, state 0.022 / 0.0016 / 0.0010 ("stays" 2.2 / 2.2 /
         2.5).
@@ -59,7 +63,6 @@ class SelfModelConfig:
       Changes win the first step (the anchor carries the state), but their
       errors integrate over the open loop; predicting the state is better
       from 10 steps on, which is what imagined rollouts need.
-    std_floor: smallest state std used for normalising, raw units.
   """
 
   robot: str = ''
@@ -69,7 +72,6 @@ class SelfModelConfig:
   hidden_size: int = 256
   decoder_layers: tuple[int, ...] = (256,)
   predict_delta: bool = False
-  std_floor: float = 1e-3
 
   def __post_init__(self):
     # Lists from JSON or a user become tuples, so the config stays hashable

@@ -70,7 +70,9 @@ def _build_apply(network: dict[str, Any]):
   return apply
 
 
-@dataclasses.dataclass(frozen=True)
+# eq=False: hashed by identity, so ``jax.jit(policy)`` works (params are
+# arrays, which do not hash).
+@dataclasses.dataclass(frozen=True, eq=False)
 class Policy:
   """An inference function with what it was trained for.
 

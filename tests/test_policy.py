@@ -1,0 +1,351 @@
+"""Tests of zsl_jax.policy: the model env, PPO in it, evaluation in MJX.
+
+CPU sizes throughout (short episodes, few envs, a 160-step PPO budget); the
+expensive objects (a self-model, a trained policy) are session fixtures, and
+jax's persistent compilation cache spares reruns the MJX compiles.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+
+import zsl_jax
+from zsl_jax import compat
+from zsl_jax import envs
+from zsl_jax.policy import config as cfg_lib
+from zsl_jax.policy.evaluate import evaluate, json_summary
+from zsl_jax.policy.model_env import ModelEnv, initial_states
+from zsl_jax.policy.train import (PolicyArtifact, enable_compilation_cache,
+                                  load_policy, train_policy)
+from zsl_jax.selfmodel import SelfModel, SelfModelConfig
+
+ROBOT = 'ant'
+EPISODE = 20
+
+enable_compilation_cache(os.environ.get('ZSL_JAX_TEST_CACHE',
+                                        '/tmp/zsl_jax_test_jax_cache'))
+
+
+def _model(robot: str, seed: int = 0) -> SelfModel:
+  spec = envs.sensor_spec(robot)
+  a = envs.make(robot).action_size
+  config = SelfModelConfig(hidden_size=16, decoder_layers=(16,)).for_data(
+      robot, spec.names, spec.size, a)
+  return SelfModel.create(config, jax.random.PRNGKey(seed))
+
+
+@pytest.fixture(scope='session')
+def model():
+  return _model(ROBOT)
+
+
+@pytest.fixture(scope='session')
+def dataset():
+  # A synthetic dataset with the robot's layout: only its starts matter here,
+  # and collecting real data would cost an MJX step compile.
+  spec = envs.sensor_spec(ROBOT)
+  e, t, d, a = 4, 10, spec.size, envs.make(ROBOT).action_size
+  rng = np.random.default_rng(0)
+  dones = np.zeros((e, t), bool)
+  dones[:, 4] = True
+  meta = {'robot': ROBOT, 'sensor_names': list(spec.names), 'action_size': a}
+  return zsl_jax.data.Dataset(
+      obs=rng.normal(size=(e, t, d)).astype(np.float32),
+      actions=rng.uniform(-1, 1, (e, t, a)).astype(np.float32),
+      next_obs=rng.normal(size=(e, t, d)).astype(np.float32), dones=dones,
+      terminated=dones.copy(), meta=meta)
+
+
+@pytest.fixture(scope='session')
+def trained(model, tmp_path_factory):
+  out = str(tmp_path_factory.mktemp('ppo_walk'))
+  env = ModelEnv(model, ROBOT, 'walk')
+  calls = []
+  artifact, history = train_policy(
+      env, cfg_lib.tiny(), progress_fn=lambda s, m: calls.append((s, m)),
+      progress=True, out_dir=out)
+  return artifact, history, calls, out
+
+
+# -- the model env ------------------------------------------------------------------
+def test_model_env_contract(model):
+  env = ModelEnv(model, ROBOT, 'walk')
+  d, a = env.observation_size, env.action_size
+  assert env.backend == 'model'
+  assert (d, a) == (envs.sensor_spec(ROBOT).size, envs.make(ROBOT).action_size)
+  state = jax.jit(env.reset)(jax.random.PRNGKey(0))
+  assert state.obs.shape == (d,) and state.reward.shape == ()
+  nxt = jax.jit(env.step)(state, jnp.zeros(a))
+  assert nxt.obs.shape == (d,) and nxt.reward.dtype == jnp.float32
+  assert set(state.metrics) == set(nxt.metrics)
+  assert jax.tree_util.tree_structure(state.pipeline_state) == \
+      jax.tree_util.tree_structure(nxt.pipeline_state)
+  # The reward is the task's, on (obs, action, predicted next obs).
+  r, done = envs.reward_and_done(envs.get_task('walk'), env.ctx, state.obs,
+                                 jnp.zeros(a), nxt.obs)
+  np.testing.assert_allclose(nxt.reward, r, rtol=1e-6)
+  assert float(nxt.done) == float(done)
+  # The reset state is a real MJX reset draw.
+  np.testing.assert_allclose(
+      state.obs, jax.jit(envs.make(ROBOT).reset)(jax.random.PRNGKey(0)).obs,
+      atol=1e-5)
+  # vmap over envs.
+  batch = jax.jit(jax.vmap(env.reset))(jax.random.split(jax.random.PRNGKey(1), 3))
+  out = jax.jit(jax.vmap(env.step))(batch, jnp.zeros((3, a)))
+  assert out.obs.shape == (3, d) and out.reward.shape == (3,)
+
+
+def test_auto_reset_restores_hidden_state():
+  from brax.envs.wrappers import training as wrappers
+  # halfcheetah never falls, so only the time limit ends these episodes.
+  env = ModelEnv(_model('halfcheetah'), 'halfcheetah', 'walk')
+  wrapped = wrappers.wrap(env, episode_length=3)
+  reset = jax.jit(wrapped.reset)
+  step = jax.jit(wrapped.step)
+  state = reset(jax.random.split(jax.random.PRNGKey(0), 2))
+  first = state.pipeline_state
+  act = jnp.ones((2, env.action_size))
+  for _ in range(2):
+    state = step(state, act)
+  # Mid-episode the hidden state moved away from the reset's.
+  moved = jax.tree_util.tree_leaves(state.pipeline_state.hidden)
+  assert any(not np.allclose(m, f) for m, f in zip(
+      moved, jax.tree_util.tree_leaves(first.hidden)))
+  assert np.all(np.asarray(state.done) == 0)
+  state = step(state, act)  # the time limit: done, and auto-reset
+  assert np.all(np.asarray(state.done) == 1)
+  for got, want in zip(jax.tree_util.tree_leaves(state.pipeline_state),
+                       jax.tree_util.tree_leaves(first)):
+    np.testing.assert_allclose(got, want)
+  np.testing.assert_allclose(state.obs, state.info['first_obs'])
+
+
+def test_dataset_reset(model, dataset):
+  env = ModelEnv(model, ROBOT, 'jump', reset='dataset', dataset=dataset)
+  starts = initial_states(dataset)
+  obs = jax.jit(jax.vmap(env.reset))(
+      jax.random.split(jax.random.PRNGKey(0), 8)).obs
+  # Every draw is one of the dataset's fresh starts.
+  assert starts.shape == (8, dataset.state_size)  # 4 row starts + 4 resets
+  dist = np.abs(np.asarray(obs)[:, None] - starts[None]).max(-1).min(-1)
+  assert np.all(dist < 1e-6)
+
+
+def test_diverging_model_ends_episode_without_nan(model):
+  bad = model.replace(params=jax.tree_util.tree_map(
+      lambda x: jnp.full_like(x, jnp.nan), model.params))
+  env = ModelEnv(bad, ROBOT, 'walk')
+  # reset_from: no MJX reset (eager MJX is slow).
+  s = env.reset_from(jnp.zeros(env.observation_size).at[-1].set(0.75))
+  n = env.step(s, jnp.zeros(env.action_size))
+  assert float(n.done) == 1.0 and np.isfinite(n.reward)
+  assert np.all(np.isfinite(n.obs))
+
+
+# -- bad input -----------------------------------------------------------------------
+def test_bad_inputs(model, dataset):
+  with pytest.raises(ValueError, match='robot'):
+    ModelEnv(model, 'hopper', 'walk')
+  with pytest.raises(ValueError, match='unknown task'):
+    ModelEnv(model, ROBOT, 'fly')
+  with pytest.raises(ValueError, match='reset'):
+    ModelEnv(model, ROBOT, 'walk', reset='somewhere')
+  with pytest.raises(ValueError, match='dataset'):
+    ModelEnv(model, ROBOT, 'walk', reset='dataset')
+  hopper_data = dataset.select(np.arange(2))
+  hopper_data = type(hopper_data)(
+      hopper_data.obs, hopper_data.actions, hopper_data.next_obs,
+      hopper_data.dones, hopper_data.terminated,
+      dict(hopper_data.meta, robot='hopper'))
+  with pytest.raises(ValueError, match='hopper'):
+    ModelEnv(model, ROBOT, 'walk', reset='dataset', dataset=hopper_data)
+  # Same robot name, another sensor layout.
+  odd = model.replace(config=model.config.__class__(
+      **dict(model.config.to_dict(),
+             sensor_names=tuple(reversed(model.config.sensor_names)))))
+  with pytest.raises(ValueError, match='sensors'):
+    ModelEnv(odd, ROBOT, 'walk')
+  with pytest.raises(ValueError, match='unknown robot'):
+    cfg_lib.ppo_config('robot_x')
+  with pytest.raises(ValueError, match='unknown PPO'):
+    cfg_lib.ppo_config(ROBOT, num_env=3)
+  with pytest.raises(ValueError, match='multiple of num_envs'):
+    cfg_lib.tiny(num_envs=3)
+
+
+def test_configs():
+  for robot in envs.ROBOTS:
+    c = cfg_lib.ppo_config(robot)
+    assert c.policy_hidden == (64, 64)  # the paper's policy
+    assert c.episode_length == envs.get_robot(robot).episode_length
+  c = cfg_lib.ppo_config('ant', num_timesteps=5)
+  assert c.num_timesteps == 5
+  assert cfg_lib.PPOConfig.from_json(json.loads(json.dumps(c.to_json()))) == c
+  with pytest.raises(dataclasses_error()):
+    c.num_envs = 3  # frozen
+
+
+def dataclasses_error():
+  import dataclasses
+  return dataclasses.FrozenInstanceError
+
+
+# -- PPO -----------------------------------------------------------------------------
+def test_ppo_on_model_env(trained):
+  artifact, history, calls, out = trained
+  assert [h['step'] for h in history] == [0, 160]
+  assert [s for s, _ in calls] == [0, 160]
+  last = history[-1]
+  assert np.isfinite(last['eval/episode_reward'])
+  assert last['sps'] > 0 and 'training/policy_loss' in last
+  assert artifact.meta['trained_in'] == 'model'
+  assert artifact.robot == ROBOT and artifact.task == 'walk'
+  assert os.path.exists(os.path.join(out, 'policy', 'policy.json'))
+  assert json.load(open(os.path.join(out, 'history.json')))[-1]['step'] == 160
+  # brax's per-evaluation checkpoints, for resuming.
+  assert sorted(os.listdir(os.path.join(out, 'checkpoints')))
+
+
+def test_policy_save_load_round_trip(trained, tmp_path):
+  artifact, _, _, out = trained
+  path = artifact.save(str(tmp_path / 'copy'))
+  for p in (path, os.path.join(out, 'policy')):
+    loaded = load_policy(p)
+    assert loaded.robot == ROBOT and loaded.task == 'walk'
+    obs = jax.random.normal(jax.random.PRNGKey(0), (5, artifact.network[
+        'observation_size']))
+    key = jax.random.PRNGKey(1)
+    a0 = artifact.policy()(obs, key)
+    a1 = jax.jit(loaded)(obs, key)
+    assert a1.shape == (5, artifact.network['action_size'])
+    np.testing.assert_allclose(a0, a1, atol=1e-6)
+    assert np.all(np.abs(np.asarray(a1)) <= 1.0)
+  # Stochastic option: samples differ by key, stay in [-1, 1].
+  stoch = PolicyArtifact.load(path).policy(deterministic=False)
+  b0, b1 = stoch(obs, jax.random.PRNGKey(2)), stoch(obs, jax.random.PRNGKey(3))
+  assert not np.allclose(b0, b1) and np.all(np.abs(np.asarray(b0)) <= 1.0)
+  with pytest.raises(FileNotFoundError):
+    load_policy(str(tmp_path / 'nothing'))
+
+
+def test_policy_evaluates_in_mjx(trained, model):
+  artifact, *_ = trained
+  res = evaluate(artifact, ROBOT, 'walk', episodes=4, seed=0,
+                 episode_length=EPISODE, self_model=model)
+  summary = json_summary(res)
+  json.dumps(summary)
+  for label in ('policy', 'random', 'model'):
+    s = summary[label]
+    assert set(s) >= {'return_mean', 'distance_mean', 'height_mean',
+                      'height_max', 'length_mean'}
+    assert all(np.isfinite(v) for v in s.values())
+    assert s['height_max'] >= s['height_mean'] > 0
+    arr = res['arrays'][label]
+    assert arr['xy'].shape == (4, EPISODE + 1, 2)
+    assert arr['z'].shape == (4, EPISODE + 1)
+    assert arr['alive'].shape == (4, EPISODE)
+  # In the model, walk's return is exactly the dead-reckoned x distance over
+  # dt. (In MJX only roughly: vel_x is sampled once per control step, the
+  # base moves over n_frames physics steps.)
+  dt = envs.make(ROBOT).dt
+  np.testing.assert_allclose(summary['model']['return_mean'] * dt,
+                             summary['model']['distance_mean'], rtol=1e-3,
+                             atol=1e-4)
+  assert summary['transfer_gap'] == pytest.approx(
+      summary['model']['return_mean'] - summary['policy']['return_mean'])
+  # Rewards stop after done.
+  for arr in res['arrays'].values():
+    assert np.all(arr['rewards'][~arr['alive']] == 0)
+  # A policy evaluated on another robot.
+  with pytest.raises(ValueError, match='trained for ant'):
+    evaluate(artifact, 'hopper', 'walk', episodes=2, episode_length=5)
+  with pytest.raises(ValueError, match='unknown task'):
+    evaluate(artifact, ROBOT, 'fly', episodes=2, episode_length=5)
+
+
+def test_plots(trained, tmp_path):
+  from zsl_jax.policy import plots
+  artifact, history, *_ = trained
+  t = EPISODE + 1
+  fake = {'xy': np.cumsum(np.ones((2, t, 2)), 1), 'z': np.ones((2, t)),
+          'alive': np.ones((2, t - 1), bool)}
+  res = {'walk': {'arrays': {'policy': fake, 'random': fake}}}
+  for path in (plots.plot_learning_curves({'walk': history},
+                                          str(tmp_path / 'lc.png')),
+               plots.plot_paths(res, str(tmp_path / 'paths.png')),
+               plots.plot_z({'walk': fake, 'random': fake},
+                            str(tmp_path / 'z.png'), dt=0.05)):
+    assert os.path.getsize(path) > 1000
+
+
+def test_custom_task_trains_without_new_data(model):
+  def stand_tall(ctx, state, action, next_state):
+    del state, action
+    z = next_state[ctx.spec.index('z')]
+    return z - ctx.robot.standing_height, jnp.zeros((), bool)
+
+  envs.register_task('test_stand_tall', stand_tall, overwrite=True)
+  env = ModelEnv(model, ROBOT, 'test_stand_tall')  # the same model, no data
+  artifact, history = train_policy(env, cfg_lib.tiny(num_evals=1))
+  assert artifact.task == 'test_stand_tall'
+  assert np.isfinite(history[-1]['eval/episode_reward'])
+
+
+def test_resume(trained, model):
+  _, _, _, out = trained
+  env = ModelEnv(model, ROBOT, 'walk')
+  steps = []
+  artifact, history = train_policy(
+      env, cfg_lib.tiny(num_timesteps=320, num_evals=1),
+      progress_fn=lambda s, m: steps.append(s), out_dir=out, resume=True)
+  # Picks up at the checkpoint's 160 steps and counts on from there.
+  assert artifact.meta['resumed_from_step'] == 160
+  assert steps[-1] >= 320
+  with pytest.raises(ValueError, match='out_dir'):
+    train_policy(env, cfg_lib.tiny(), resume=True)
+
+
+def test_ppo_on_real_mjx_env_same_settings():
+  env = envs.make('hopper', 'walk')
+  config = cfg_lib.tiny(episode_length=10, num_timesteps=80, num_evals=1,
+                        num_eval_envs=2)
+  artifact, history = train_policy(env, config)
+  assert artifact.meta['trained_in'] == 'mjx'
+  assert np.isfinite(history[-1]['eval/episode_reward'])
+
+
+# -- the compat shim -------------------------------------------------------------
+def test_compat_device_put_replicated():
+  devices = jax.local_devices()
+  tree = {'a': jnp.arange(3.0), 'b': (jnp.ones((2, 2)), 5)}
+  out = compat.device_put_replicated(tree, devices)
+  n = len(devices)
+  assert out['a'].shape == (n, 3) and out['b'][0].shape == (n, 2, 2)
+  assert out['b'][1].shape == (n,)
+  assert out['a'].sharding.device_set == set(devices)
+  np.testing.assert_allclose(out['a'][0], tree['a'])
+  # Installed on import where jax lacks it (brax PPO's tests above use it).
+  assert hasattr(jax, 'device_put_replicated')
+  with pytest.raises(ValueError):
+    compat.device_put_replicated(tree, [])
+
+
+def test_cli_bad_inputs(trained, capsys):
+  from zsl_jax import cli
+  _, _, _, out = trained
+  # A policy evaluated on another robot: one clear line, exit status 2.
+  rc = cli.main(['eval', '--policy', os.path.join(out, 'policy'), '--robot',
+                 'hopper', '--task', 'walk', '--episodes', '2',
+                 '--episode-length', '5'])
+  assert rc == 2 and 'trained for ant' in capsys.readouterr().err
+  with pytest.raises(SystemExit):
+    cli.main(['run', '--robot', ROBOT, '--tasks', 'walk,fly', '--tiny'])
+  assert 'unknown task' in capsys.readouterr().err
+  rc = cli.main(['train', '--model', '/nonexistent/model', '--task', 'walk'])
+  assert rc == 2

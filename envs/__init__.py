@@ -8,6 +8,14 @@ PyPI distribution)::
   spec = envs.sensor_spec('ant')           # names every observation column
 """
 
+import contextlib as _contextlib
+import io as _io
+
+# MJX prints "Failed to import warp" to stdout on import when its optional
+# Warp backend is absent (we use the JAX one); keep the CLI's output ours.
+with _contextlib.redirect_stdout(_io.StringIO()):
+  from mujoco import mjx as _mjx  # noqa: F401
+
 from zsl_jax.envs.mjx_env import RobotEnv, load_model
 from zsl_jax.envs.robots import ROBOTS, RobotConfig, get_robot
 from zsl_jax.envs.sensors import SensorSpec

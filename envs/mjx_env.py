@@ -15,6 +15,7 @@ import jax
 import jax.numpy as jnp
 import mujoco
 from brax.envs import base as brax_base
+from brax.io import mjcf as brax_mjcf
 from mujoco import mjx
 
 from zsl_jax.envs import robots as robots_lib
@@ -33,7 +34,9 @@ def load_model(robot: robots_lib.RobotConfig):
 
 @functools.lru_cache(maxsize=None)
 def _load_model(name, xml, planar, mjx_options):
-  mj_model = mujoco.MjModel.from_xml_path(os.path.join(ASSETS, xml))
+  # brax's loader fuses bodies joined without a joint (ant: 14 -> 10 bodies),
+  # which MJX steps faster; the joints, and so the sensor state, are the same.
+  mj_model = brax_mjcf.load_mjmodel(os.path.join(ASSETS, xml))
   for field, value in mjx_options:
     setattr(mj_model.opt, field, value)
   layout = sensors.make_layout(name, planar, mj_model)

@@ -1,0 +1,138 @@
+"""Random-rollout throughput: our MJX robots against brax's own MJX envs.
+
+For each robot and batch size, both envs are stepped the same way: ``B``
+envs in ``jax.vmap``, ``--steps`` steps in one jitted ``lax.scan``, uniform
+random actions, no resets (brax's envs have none without wrappers). A third
+column times our data collection itself (``zsl_jax.data.make_collect_fn``:
+the same stepping plus auto-reset and recording), the rate ``zsl collect``
+runs at. Compile time is reported apart; rates are the best of ``--repeats``
+timed calls after one warm-up.
+
+  python benchmarks/throughput.py --out throughput.json
+  python benchmarks/throughput.py --robots hopper --batch-sizes 1,64 --steps 10
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import platform
+import sys
+import time
+
+import jax
+import jax.numpy as jnp
+
+import zsl_jax  # noqa: F401  (installs the brax compat shim)
+from zsl_jax import data, envs
+
+BRAX_NAMES = {'hopper': 'hopper', 'halfcheetah': 'halfcheetah',
+              'walker2d': 'walker2d', 'ant': 'ant', 'humanoid': 'humanoid'}
+# The paper's PyBullet robots on one CPU core here (pybullet 3.2.7).
+PYBULLET_SPS = {'hopper': 3.7e3, 'humanoid': 1.4e3}
+
+
+def stepper(env, batch: int, steps: int):
+  """Jitted fn(rng) stepping ``batch`` envs ``steps`` times from a reset."""
+
+  @jax.jit
+  def run(rng):
+    state = jax.vmap(env.reset)(jax.random.split(rng, batch))
+
+    def body(s, key):
+      a = jax.random.uniform(key, (batch, env.action_size), minval=-1.0,
+                             maxval=1.0)
+      return jax.vmap(env.step)(s, a), ()
+
+    state, _ = jax.lax.scan(body, state, jax.random.split(rng, steps))
+    return state.obs.sum() + state.reward.sum()
+
+  return run
+
+
+def collector(env, batch: int, steps: int):
+  fn = data.make_collect_fn(env, batch, steps, reset_every=10)
+  state = jax.jit(jax.vmap(env.reset))(
+      jax.random.split(jax.random.PRNGKey(0), batch))
+  t = jnp.zeros((batch,), jnp.int32)
+  return lambda rng: fn(state, t, rng)[2]['obs'].sum()
+
+
+def time_fn(fn, repeats: int) -> tuple[float, float]:
+  """(compile + first run seconds, best run seconds)."""
+  start = time.perf_counter()
+  jax.block_until_ready(fn(jax.random.PRNGKey(0)))
+  first = time.perf_counter() - start
+  best = float('inf')
+  for i in range(repeats):
+    start = time.perf_counter()
+    jax.block_until_ready(fn(jax.random.PRNGKey(i + 1)))
+    best = min(best, time.perf_counter() - start)
+  return first, best
+
+
+def main(argv=None) -> dict:
+  p = argparse.ArgumentParser(description=__doc__,
+                              formatter_class=argparse.RawTextHelpFormatter)
+  p.add_argument('--robots', default=','.join(envs.ROBOTS))
+  p.add_argument('--batch-sizes', default='1,256,4096,16384')
+  p.add_argument('--steps', type=int, default=100)
+  p.add_argument('--repeats', type=int, default=3)
+  p.add_argument('--no-brax', action='store_true')
+  p.add_argument('--no-collect', action='store_true')
+  p.add_argument('--out', default=None, help='JSON output file')
+  args = p.parse_args(argv)
+  robots = [r for r in args.robots.split(',') if r]
+  sizes = [int(b) for b in args.batch_sizes.split(',') if b]
+  from brax import envs as brax_envs
+
+  result = {'device': str(jax.devices()[0].device_kind),
+            'backend': jax.default_backend(), 'steps': args.steps,
+            'versions': data.versions(), 'python': platform.python_version(),
+            'rows': []}
+
+  def save():
+    if args.out:
+      with open(args.out + '.tmp', 'w') as f:
+        json.dump(result, f, indent=1)
+      os.replace(args.out + '.tmp', args.out)
+
+  for robot in robots:
+    ours = envs.make(robot)
+    theirs = None if args.no_brax else brax_envs.get_environment(
+        BRAX_NAMES[robot], backend='mjx')
+    for batch in sizes:
+      row = {'robot': robot, 'batch': batch}
+      variants = [('ours', lambda: stepper(ours, batch, args.steps))]
+      if theirs is not None:
+        variants.append(('brax', lambda: stepper(theirs, batch, args.steps)))
+      if not args.no_collect:
+        variants.append(('collect', lambda: collector(ours, batch, args.steps)))
+      for name, build in variants:
+        first, best = time_fn(build(), args.repeats)
+        row[f'{name}_sps'] = batch * args.steps / best
+        row[f'{name}_compile_s'] = first - best
+      if 'brax_sps' in row:
+        row['ours_over_brax'] = row['ours_sps'] / row['brax_sps']
+      if robot in PYBULLET_SPS:
+        row['ours_over_pybullet'] = row['ours_sps'] / PYBULLET_SPS[robot]
+      result['rows'].append(row)
+      save()
+      print(json.dumps(row), file=sys.stderr, flush=True)
+
+  print(f'\nrandom steps/s on {result["device"]} ({args.steps} steps per '
+        'jitted scan)')
+  print(f'{"robot":<12}{"batch":>7}{"ours":>12}{"brax":>12}{"ratio":>7}'
+        f'{"collect":>12}{"compile s":>10}')
+  for r in result['rows']:
+    print(f'{r["robot"]:<12}{r["batch"]:>7}{r["ours_sps"]:>12,.0f}'
+          f'{r.get("brax_sps", float("nan")):>12,.0f}'
+          f'{r.get("ours_over_brax", float("nan")):>7.2f}'
+          f'{r.get("collect_sps", float("nan")):>12,.0f}'
+          f'{r["ours_compile_s"]:>10.1f}')
+  return result
+
+
+if __name__ == '__main__':
+  main()

@@ -80,11 +80,14 @@ def main(argv=None) -> dict:
   p.add_argument('--steps', type=int, default=100)
   p.add_argument('--repeats', type=int, default=3)
   p.add_argument('--no-brax', action='store_true')
-  p.add_argument('--no-collect', action='store_true')
+  p.add_argument('--collect-batch-sizes', default='4096',
+                 help='batch sizes at which collection is timed too ("" for '
+                 'none); each costs one more compile')
   p.add_argument('--out', default=None, help='JSON output file')
   args = p.parse_args(argv)
   robots = [r for r in args.robots.split(',') if r]
   sizes = [int(b) for b in args.batch_sizes.split(',') if b]
+  collect_sizes = {int(b) for b in args.collect_batch_sizes.split(',') if b}
   from brax import envs as brax_envs
 
   result = {'device': str(jax.devices()[0].device_kind),
@@ -107,7 +110,7 @@ def main(argv=None) -> dict:
       variants = [('ours', lambda: stepper(ours, batch, args.steps))]
       if theirs is not None:
         variants.append(('brax', lambda: stepper(theirs, batch, args.steps)))
-      if not args.no_collect:
+      if batch in collect_sizes:
         variants.append(('collect', lambda: collector(ours, batch, args.steps)))
       for name, build in variants:
         first, best = time_fn(build(), args.repeats)

@@ -217,6 +217,11 @@ def run_pipeline(args) -> int:
   if os.path.exists(os.path.join(out, 'summary.json')) and not args.force:
     raise FileExistsError(f'{out} holds a finished run; pass --force or '
                           'another --out')
+  if args.force:
+    # A fit resumes from its folder and refuses other data: start clean.
+    import shutil
+    for name in ['model'] + [f'policy_{t}' for t in args.tasks]:
+      shutil.rmtree(os.path.join(out, name), ignore_errors=True)
   os.makedirs(out, exist_ok=True)
   enable_compilation_cache()
   backend = jax.default_backend()

@@ -1,0 +1,42 @@
+"""``zsl run`` end to end at tiny sizes: collect, fit, PPO per task, MJX eval."""
+
+from __future__ import annotations
+
+import json
+import os
+
+import pytest
+
+from zsl_jax import cli
+from zsl_jax.policy.train import enable_compilation_cache, load_policy
+
+enable_compilation_cache(os.environ.get('ZSL_JAX_TEST_CACHE',
+                                        '/tmp/zsl_jax_test_jax_cache'))
+
+
+def test_zsl_run_tiny(tmp_path, capsys):
+  out = str(tmp_path / 'run')
+  argv = ['run', '--robot', 'hopper', '--tasks', 'walk,jump', '--tiny',
+          '--out', out, '--no-progress']
+  assert cli.main(argv) == 0
+  printed = capsys.readouterr().out
+  assert '[4/4]' in printed
+
+  summary = json.load(open(os.path.join(out, 'summary.json')))
+  assert summary['robot'] == 'hopper' and summary['preset'] == 'tiny'
+  assert summary['data']['num_tuples'] >= 2000
+  for task in ('walk', 'jump'):
+    res = summary['tasks_results'][task]
+    ev = res['eval']
+    for label in ('policy', 'random', 'model'):
+      assert set(ev[label]) >= {'return_mean', 'distance_mean', 'height_max'}
+    assert 'transfer_gap' in ev
+    policy = load_policy(res['policy_path'])
+    assert policy.robot == 'hopper' and policy.task == task
+  for name in ('learning_curve', 'paths', 'z'):
+    assert os.path.getsize(summary['plots'][name]) > 1000
+  assert os.path.isdir(os.path.join(out, 'model'))
+
+  # A finished run is not overwritten by accident.
+  assert cli.main(argv) == 2
+  assert 'summary.json' not in capsys.readouterr().out

@@ -45,6 +45,7 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--tiny', action='store_true',
                  help='tiny sizes for a CPU smoke run')
   p.add_argument('--out', default=None, help='JSON results file')
+  p.add_argument('--verbose', action='store_true', help='a line per epoch')
   args = p.parse_args(argv)
   if args.tiny:
     for k, v in TINY.items():
@@ -59,8 +60,8 @@ def load_data(path: str):
   from zsl_jax import data as data_lib
   try:
     return data_lib.load(path)
-  except ModuleNotFoundError as e:
-    print(f'note: {e.name} missing, reading {path} without layout checks')
+  except ImportError as e:  # no MuJoCo/brax, or no installed zsl_jax.envs
+    print(f'note: {e}; reading {path} without layout checks')
     with np.load(path, allow_pickle=False) as f:
       meta = json.loads(str(f['meta']))
       return data_lib.Dataset(**{k: f[k] for k in data_lib._ARRAYS},
@@ -92,7 +93,14 @@ def bench_one(robot: str | None, args) -> dict[str, Any]:
     raise ValueError(f'rows of {val.steps_per_env} steps are shorter than '
                      f'seq_len {fit_config.seq_len}; pass --seq-len')
   t0 = time.perf_counter()
-  model, history = fit(train, val, SelfModelConfig(**model_kw), fit_config)
+
+  def log(epoch, m):
+    print(f'epoch {epoch}: loss {m["train_loss"]:.4g} val_seq '
+          f'{m["val_seq"]:.4g} ({m["seconds"]:.2f} s, '
+          f'{m["windows_per_s"]:.0f} windows/s)', flush=True)
+
+  model, history = fit(train, val, SelfModelConfig(**model_kw), fit_config,
+                       progress_fn=log if args.verbose else None)
   fit_s = time.perf_counter() - t0
   report = model.evaluate(val, train=train)
   secs = history['seconds']

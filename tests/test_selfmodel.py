@@ -359,3 +359,14 @@ def test_benchmark_smoke(tmp_path):
   assert r['windows_per_s'] > 0 and r['time_to_plateau_s'] > 0
   assert set(r['open_loop']) == {'model', 'stays', 'linear'}
   assert set(r['open_loop']['model']) == {'1', '10'}
+
+
+def test_evaluate_horizon_no_window_reaches(model):
+  short = linear_dataset(num_envs=4, steps=60, episode=(5, 10))
+  report = model.evaluate(short, horizons=(1, 10, 50))
+  json.dumps(report, allow_nan=False)
+  assert report['windows_valid']['50'] == 0
+  assert report['model']['mse']['50'] is None
+  assert report['model']['mse']['1'] is not None
+  assert any('no window' in n for n in report['notes'])
+  assert any('evaluated data itself' in n for n in report['notes'])

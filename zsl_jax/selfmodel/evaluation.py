@@ -13,6 +13,7 @@ started from a real S_t, over windows whose first h steps stay in one episode.
 
 from __future__ import annotations
 
+import functools
 import math
 from typing import Any, Sequence
 
@@ -62,6 +63,31 @@ def linear_rollout(w: jax.Array, s0: jax.Array, actions: jax.Array
 
   _, out = jax.lax.scan(step, s0, jnp.moveaxis(actions, 1, 0))
   return jnp.moveaxis(out, 0, 1)
+
+
+@functools.lru_cache(maxsize=8)
+def _errors_fn(n: int):
+  """Jitted masked squared-error sums of model and baselines over windows of
+  n steps (cached per n; the model is an argument, so any model reuses it)."""
+
+  @jax.jit
+  def errors(model, w, obs, actions, next_obs, dones, starts):
+    s0, acts, targets = data_lib.gather_windows(obs, actions, next_obs,
+                                                starts, n)
+    mask = data_lib.window_mask(dones, starts, n).astype(jnp.float32)
+    norm = model.normalizer
+    s0, targets = norm.normalize(s0), norm.normalize(targets)
+    preds = {
+        'model': imagine_n(model.config, model.params, norm, s0, acts),
+        'stays': jnp.broadcast_to(s0[:, None], targets.shape),
+        'linear': linear_rollout(w, s0, acts),
+    }
+    # Sums over windows of masked squared error: [n, D] each; counts [n].
+    sums = {k: jnp.einsum('bn,bnd->nd', mask, (p - targets) ** 2)
+            for k, p in preds.items()}
+    return sums, mask.sum(0)
+
+  return errors
 
 
 def _finite(x: float) -> float | None:
@@ -114,24 +140,7 @@ def evaluate(model, dataset, *, horizons: Sequence[int] = HORIZONS,
     notes.append('linear baseline fit on the evaluated data itself (no '
                  'training data given): an optimistic baseline')
 
-  @jax.jit
-  def errors(model, w, obs, actions, next_obs, dones, starts):
-    s0, acts, targets = data_lib.gather_windows(obs, actions, next_obs,
-                                                starts, n)
-    mask = data_lib.window_mask(dones, starts, n).astype(jnp.float32)
-    norm = model.normalizer
-    s0, targets = norm.normalize(s0), norm.normalize(targets)
-    preds = {
-        'model': imagine_n(model.config, model.params, model.normalizer, s0,
-                           acts),
-        'stays': jnp.broadcast_to(s0[:, None], targets.shape),
-        'linear': linear_rollout(w, s0, acts),
-    }
-    # Sums over windows of masked squared error: [n, D] each, and counts [n].
-    sums = {k: jnp.einsum('bn,bnd->nd', mask, (p - targets) ** 2)
-            for k, p in preds.items()}
-    return sums, mask.sum(0)
-
+  errors = _errors_fn(n)
   arrays = [jnp.asarray(x) for x in (dataset.obs, dataset.actions,
                                       dataset.next_obs, dataset.dones)]
   totals, count = None, 0.0
@@ -142,6 +151,7 @@ def evaluate(model, dataset, *, horizons: Sequence[int] = HORIZONS,
         k: totals[k] + sums[k] for k in totals}
     count = count + np.asarray(c)
   count = np.asarray(count, np.float64)
+  valid = {str(h): int(count[h - 1]) for h in kept}
   empty = [h for h in kept if count[h - 1] == 0]
   if empty:
     notes.append(f'horizons {empty}: no window stays in one episode that '
@@ -154,7 +164,7 @@ def evaluate(model, dataset, *, horizons: Sequence[int] = HORIZONS,
   report: dict[str, Any] = {
       'robot': dataset.robot, 'horizons': kept, 'skipped': skipped,
       'notes': notes, 'num_windows': int(len(starts)),
-      'windows_valid': {str(h): int(count[h - 1]) for h in kept},
+      'windows_valid': valid,
       'units': 'MSE of normalised states (train mean/std per dimension)',
   }
   for k, tot in totals.items():

@@ -307,6 +307,9 @@ def test_resume(trained, model):
   # Picks up at the checkpoint's 160 steps and counts on from there.
   assert artifact.meta['resumed_from_step'] == 160
   assert steps[-1] >= 320
+  # Checkpoints are numbered by total steps, the earlier one kept.
+  names = sorted(os.listdir(os.path.join(out, 'checkpoints')))
+  assert names[0] == f'{160:012d}' and int(names[-1]) >= 320
   with pytest.raises(ValueError, match='out_dir'):
     train_policy(env, cfg_lib.tiny(), resume=True)
 

@@ -1,0 +1,23 @@
+"""Policies trained inside the self-model, judged on the real robot.
+
+::
+
+  from zsl_jax.policy import ModelEnv, ppo_config, train_policy, evaluate
+  env = ModelEnv(SelfModel.load('runs/ant/model'), 'ant', task='walk')
+  artifact, history = train_policy(env, ppo_config('ant'), progress=True,
+                                   out_dir='runs/ant/policy_walk')
+  result = evaluate(artifact, 'ant', 'walk', self_model=env.self_model)
+  policy = load_policy('runs/ant/policy_walk/policy')  # obs, rng -> action
+"""
+
+from zsl_jax.policy.config import PPOConfig, ppo_config, small, tiny
+from zsl_jax.policy.evaluate import evaluate, json_summary
+from zsl_jax.policy.model_env import ModelEnv, initial_states
+from zsl_jax.policy.train import (Policy, PolicyArtifact,
+                                  enable_compilation_cache, load_policy,
+                                  train_policy)
+
+__all__ = ['ModelEnv', 'PPOConfig', 'Policy', 'PolicyArtifact',
+           'enable_compilation_cache', 'evaluate', 'initial_states',
+           'json_summary', 'load_policy', 'ppo_config', 'small', 'tiny',
+           'train_policy']

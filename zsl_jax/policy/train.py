@@ -219,8 +219,8 @@ def train_policy(env, config: PPOConfig, progress_fn: Callable[[int, dict],
       brax's ``eval/*`` and ``training/*`` scalars plus ``wall_s`` and ``sps``
       (our env steps per second since the previous call).
     progress: show a tqdm bar (steps, return, steps/s).
-    out_dir: if given, brax's per-evaluation checkpoints go to
-      ``out_dir/checkpoints`` and the final policy to ``out_dir/policy``, the
+    out_dir: if given, per-evaluation checkpoints (brax's format, named by
+      env step) go to ``out_dir/checkpoints`` and the final policy to ``out_dir/policy``, the
       history to ``out_dir/history.json``.
     resume: continue from the latest checkpoint in ``out_dir/checkpoints``.
       brax saves params and normalizer only, so the optimizer state starts
@@ -275,6 +275,20 @@ def train_policy(env, config: PPOConfig, progress_fn: Callable[[int, dict],
     if progress_fn is not None:
       progress_fn(step, row)
 
+  def save_checkpoint(step, make_policy, params):
+    # Ours, not brax's save_checkpoint_path: brax numbers a resumed run's
+    # checkpoints from 0 again, which would overwrite the earlier ones.
+    del make_policy
+    if ckpt_dir is None or step == 0:
+      return
+    from brax.training.agents.ppo import checkpoint as ppo_ckpt
+    ppo_ckpt.save(ckpt_dir, int(step) + start_step, params,
+                  ppo_ckpt.network_config(
+                      observation_size=int(env.observation_size),
+                      action_size=int(env.action_size),
+                      normalize_observations=config.normalize_observations,
+                      network_factory=factory))
+
   ppo_kwargs = dict(
       num_timesteps=remaining, num_envs=config.num_envs,
       episode_length=episode_length, action_repeat=1,
@@ -287,7 +301,7 @@ def train_policy(env, config: PPOConfig, progress_fn: Callable[[int, dict],
       network_factory=factory, seed=config.seed + start_step,
       num_evals=config.num_evals, num_eval_envs=config.num_eval_envs,
       deterministic_eval=config.deterministic_eval, eval_env=eval_env,
-      progress_fn=on_progress, save_checkpoint_path=ckpt_dir,
+      progress_fn=on_progress, policy_params_fn=save_checkpoint,
       restore_checkpoint_path=restore,
       # One device: jit the reset (pmap on CPU only adds a compile).
       use_pmap_on_reset=False)

@@ -139,7 +139,7 @@ def table(results) -> str:
       vals = [r['open_loop'][k][str(h)] for k in ('model', 'stays',
                                                   'linear')]
       lines.append(f'  {h:>7}' + ''.join(
-          f'{v:>12.4g}' if v is not None else f'{"inf":>12}' for v in vals))
+          f'{v:>12.4g}' if v is not None else f'{"n/a":>12}' for v in vals))
   return '\n'.join(lines)
 
 

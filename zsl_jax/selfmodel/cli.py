@@ -101,7 +101,7 @@ def summary_table(report: dict[str, Any]) -> str:
   for h in report['horizons']:
     vals = [report[k]['mse'][str(h)] for k in ('model', 'stays', 'linear')]
     rows.append(f'{h:>7}  ' + ''.join(
-        f'{v:>12.4g}' if v is not None else f'{"inf":>12}' for v in vals))
+        f'{v:>12.4g}' if v is not None else f'{"n/a":>12}' for v in vals))
   return '\n'.join(rows)
 
 

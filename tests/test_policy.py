@@ -248,7 +248,7 @@ def test_policy_evaluates_in_mjx(trained, model):
     assert s['height_max'] >= s['height_mean'] > 0
     arr = res['arrays'][label]
     assert arr['xy'].shape == (4, EPISODE + 1, 2)
-    assert arr['z'].shape == (4, EPISODE + 1)
+    assert arr['z'].shape == arr['z_full'].shape == (4, EPISODE + 1)
     assert arr['alive'].shape == (4, EPISODE)
   # In the model, walk's return is exactly the dead-reckoned x distance over
   # dt. (In MJX only roughly: vel_x is sampled once per control step, the
@@ -280,7 +280,9 @@ def test_plots(trained, tmp_path):
                                           str(tmp_path / 'lc.png')),
                plots.plot_paths(res, str(tmp_path / 'paths.png')),
                plots.plot_z({'walk': fake, 'random': fake},
-                            str(tmp_path / 'z.png'), dt=0.05)):
+                            str(tmp_path / 'z.png'), dt=0.05),
+               plots.plot_z({'walk': dict(fake, z_full=fake['z'])},
+                            str(tmp_path / 'zf.png'), full=True)):
     assert os.path.getsize(path) > 1000
 
 
@@ -352,3 +354,23 @@ def test_cli_bad_inputs(trained, capsys):
   assert 'unknown task' in capsys.readouterr().err
   rc = cli.main(['train', '--model', '/nonexistent/model', '--task', 'walk'])
   assert rc == 2
+
+
+def test_cli_train_then_eval(model, tmp_path, capsys):
+  from zsl_jax import cli
+  model_dir = model.save(str(tmp_path / 'model'))
+  out = str(tmp_path / 'policy_jump')
+  assert cli.main(['train', '--model', model_dir, '--task', 'jump', '--tiny',
+                   '--out', out, '--no-progress']) == 0
+  assert 'policy' in capsys.readouterr().out
+  report = str(tmp_path / 'eval.json')
+  assert cli.main(['eval', '--policy', os.path.join(out, 'policy'), '--robot',
+                   ROBOT, '--task', 'jump', '--episodes', '2',
+                   '--episode-length', str(EPISODE), '--model', model_dir,
+                   '--out', report]) == 0
+  res = json.load(open(report))
+  assert res['task'] == 'jump' and 'transfer_gap' in res
+  # A model paired with another robot.
+  assert cli.main(['train', '--model', model_dir, '--robot', 'hopper',
+                   '--task', 'walk', '--tiny', '--out', out]) == 2
+  assert 'not \'hopper\'' in capsys.readouterr().err

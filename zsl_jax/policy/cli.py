@@ -62,6 +62,9 @@ def register(sub) -> None:
   p.add_argument('--data', default=None, help='dataset for --reset dataset')
   p.add_argument('--resume', action='store_true',
                  help='continue from the run folder\'s last checkpoint')
+  p.add_argument('--eval-in-mjx', action='store_true',
+                 help='learning-curve evaluations on the real robot instead '
+                 'of in the model (slower: MJX physics)')
   _add_ppo_args(p)
   p.set_defaults(func=run_train)
 
@@ -177,8 +180,9 @@ def run_train(args) -> int:
   out = args.out or os.path.join(
       os.path.dirname(os.path.abspath(args.model.rstrip('/'))),
       f'policy_{args.task}')
-  artifact, history = train_policy(env, config, progress=not args.no_progress,
-                                   out_dir=out, resume=args.resume)
+  artifact, history = train_policy(
+      env, config, progress=not args.no_progress, out_dir=out,
+      resume=args.resume, eval_env=env.real_env if args.eval_in_mjx else None)
   last = history[-1] if history else {}
   print(f'{robot}/{args.task}: {artifact.meta["num_timesteps"]:,} model steps'
         f' in {artifact.meta["train_seconds"]:.1f} s, model return '
@@ -298,7 +302,8 @@ def run_pipeline(args) -> int:
                                     labels=('policy',))}
   z_curves = {task: results[task]['arrays']['policy'] for task in args.tasks}
   z_curves['random'] = results[args.tasks[0]]['arrays']['random']
-  figs['z'] = plots.plot_z(z_curves, os.path.join(out, 'z.png'), dt=dt)
+  figs['z'] = plots.plot_z(z_curves, os.path.join(out, 'z.png'), dt=dt,
+                           full=True)
   summary['plots'] = figs
   summary['timings'] = timings
   with open(os.path.join(out, 'summary.json'), 'w') as f:

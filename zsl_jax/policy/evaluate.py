@@ -41,7 +41,8 @@ def _rollout(env, apply, deterministic, episode_length, params, state, rng,
   """Rolls [E] episodes from ``state`` for ``episode_length`` steps.
 
   Returns per-step arrays: rewards [E, T], alive [E, T] (the step counted),
-  positions [E, T + 1, 3] frozen after done.
+  positions [E, T + 1, 3] frozen after done, z_full [E, T + 1] the height
+  even after done (the robot keeps acting: the paper's z figure).
   """
   step = jax.vmap(env.step)
   pos0 = jax.vmap(position_fn)(state)
@@ -57,16 +58,17 @@ def _rollout(env, apply, deterministic, episode_length, params, state, rng,
     nxt = step(state, act)
     new_pos = jax.vmap(position_fn)(nxt)
     pos = jnp.where(alive[:, None], new_pos, pos)
-    out = (nxt.reward * alive, alive, pos)
+    out = (nxt.reward * alive, alive, pos, new_pos[:, 2])
     alive = alive & (nxt.done == 0)
     return (nxt, alive, pos), out
 
   alive0 = jnp.ones(state.obs.shape[0], bool)
-  _, (rewards, alive, pos) = jax.lax.scan(
+  _, (rewards, alive, pos, z_full) = jax.lax.scan(
       body, (state, alive0, pos0), jax.random.split(rng, episode_length))
   pos = jnp.concatenate([pos0[None], pos], axis=0)
+  z_full = jnp.concatenate([pos0[None, :, 2], z_full], axis=0)
   return {'rewards': rewards.T, 'alive': alive.T,
-          'positions': jnp.moveaxis(pos, 0, 1)}
+          'positions': jnp.moveaxis(pos, 0, 1), 'z_full': z_full.T}
 
 
 def _summary(arrays: dict[str, np.ndarray]) -> dict[str, float]:
@@ -105,8 +107,9 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
     A dict: 'policy' (return, distance = x displacement, mean/max base
     height, length), 'random', 'model' and 'transfer_gap' (model return minus
     real return) where computed, settings, and 'arrays' (numpy, not JSON):
-    per label, 'xy' [E, T + 1, 2], 'z' [E, T + 1], 'alive' [E, T],
-    'rewards' [E, T]. ``json_summary`` drops the arrays.
+    per label, 'xy' [E, T + 1, 2], 'z' [E, T + 1] (both frozen once the
+    episode is done), 'z_full' [E, T + 1] (not frozen: the policy acts on
+    until T), 'alive' [E, T], 'rewards' [E, T]. ``json_summary`` drops the arrays.
 
   Raises:
     ValueError: the policy is of another robot or sensor layout, the task is
@@ -163,6 +166,7 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
   results['arrays'] = {
       k: {'xy': np.asarray(v['positions'][..., :2]),
           'z': np.asarray(v['positions'][..., 2]),
+          'z_full': np.asarray(v['z_full']),
           'alive': np.asarray(v['alive']),
           'rewards': np.asarray(v['rewards'])} for k, v in arrays.items()}
   return results

@@ -94,7 +94,7 @@ def plot_paths(results: Mapping[str, Mapping[str, Any]], path: str,
 
 
 def plot_z(curves: Mapping[str, Mapping[str, np.ndarray]], path: str,
-           dt: float | None = None) -> str:
+           dt: float | None = None, full: bool = False) -> str:
   """Base height over time: mean and spread over episodes, per policy.
 
   Args:
@@ -102,14 +102,20 @@ def plot_z(curves: Mapping[str, Mapping[str, np.ndarray]], path: str,
       [E, T + 1] and 'alive' [E, T], as in ``evaluate(...)['arrays'][...]``.
     path: PNG to write.
     dt: seconds per step for the x axis (steps if None).
+    full: draw 'z_full' over the whole horizon (the jump task ends an
+      episode at its height threshold; the paper's figure shows the robot
+      jumping on). Otherwise ended episodes stop contributing.
   """
   plt = _plt()
   fig, ax = plt.subplots(figsize=(7, 4))
   for label, arr in curves.items():
-    z = np.asarray(arr['z'], float)
-    alive = np.concatenate([np.ones_like(arr['alive'][:, :1]), arr['alive']],
-                           axis=1)
-    z = np.where(alive, z, np.nan)  # ended episodes stop contributing
+    if full and 'z_full' in arr:
+      z = np.asarray(arr['z_full'], float)
+    else:
+      z = np.asarray(arr['z'], float)
+      alive = np.concatenate(
+          [np.ones_like(arr['alive'][:, :1]), arr['alive']], axis=1)
+      z = np.where(alive, z, np.nan)  # ended episodes stop contributing
     t = np.arange(z.shape[1]) * (dt or 1.0)
     with np.errstate(all='ignore'):
       mean = np.nanmean(z, axis=0)
@@ -118,7 +124,8 @@ def plot_z(curves: Mapping[str, Mapping[str, np.ndarray]], path: str,
     ax.fill_between(t, lo, hi, color=line.get_color(), alpha=0.2)
   ax.set_xlabel('time (s)' if dt else 'step')
   ax.set_ylabel('base z (m)')
-  ax.set_title('z over time in MJX (mean, min-max over episodes)')
+  ax.set_title('z over time in MJX (mean, min-max over episodes)'
+               + (', on after done' if full else ''))
   ax.grid(alpha=0.3)
   ax.legend()
   return _save(fig, path)

@@ -294,8 +294,11 @@ def test_custom_task_trains_without_new_data(model):
 
   envs.register_task('test_stand_tall', stand_tall, overwrite=True)
   env = ModelEnv(model, ROBOT, 'test_stand_tall')  # the same model, no data
-  artifact, history = train_policy(env, cfg_lib.tiny(num_evals=1))
+  # Fresh resets between evaluations (brax's pmap reset path) as well.
+  artifact, history = train_policy(
+      env, cfg_lib.tiny(num_evals=2, num_resets_per_eval=1))
   assert artifact.task == 'test_stand_tall'
+  assert [h['step'] for h in history] == [0, 160]
   assert np.isfinite(history[-1]['eval/episode_reward'])
 
 

@@ -42,6 +42,11 @@ class PPOConfig:
     num_evals: evaluations (progress calls) over training, the first at 0.
     num_eval_envs: episodes per evaluation.
     deterministic_eval: evaluate the policy's mode rather than samples.
+    num_resets_per_eval: fresh resets of every env between evaluations.
+      brax's auto-reset restarts each env slot from its *first* initial state
+      forever, so with 0 PPO sees only ``num_envs`` start states; resets add
+      more (cheap in the model env) but cut running episodes short, and they
+      inflate brax's ``training/sps`` (we time steps ourselves).
   """
 
   num_timesteps: int = 1_000_000
@@ -64,6 +69,7 @@ class PPOConfig:
   num_evals: int = 10
   num_eval_envs: int = 64
   deterministic_eval: bool = True
+  num_resets_per_eval: int = 0
 
   def replace(self, **changes) -> 'PPOConfig':
     return dataclasses.replace(self, **changes)
@@ -91,6 +97,10 @@ class PPOConfig:
       v = getattr(self, k)
       if not isinstance(v, int) or v < (0 if k == 'num_timesteps' else 1):
         raise ValueError(f'{k} must be a positive integer, got {v!r}')
+    if not isinstance(self.num_resets_per_eval, int) or \
+        self.num_resets_per_eval < 0:
+      raise ValueError('num_resets_per_eval must be a non-negative integer, '
+                       f'got {self.num_resets_per_eval!r}')
     if (self.batch_size * self.num_minibatches) % self.num_envs:
       raise ValueError(
           f'batch_size * num_minibatches ({self.batch_size} * '

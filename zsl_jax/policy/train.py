@@ -301,10 +301,13 @@ def train_policy(env, config: PPOConfig, progress_fn: Callable[[int, dict],
       network_factory=factory, seed=config.seed + start_step,
       num_evals=config.num_evals, num_eval_envs=config.num_eval_envs,
       deterministic_eval=config.deterministic_eval, eval_env=eval_env,
+      num_resets_per_eval=config.num_resets_per_eval,
       progress_fn=on_progress, policy_params_fn=save_checkpoint,
       restore_checkpoint_path=restore,
-      # One device: jit the reset (pmap on CPU only adds a compile).
-      use_pmap_on_reset=False)
+      # jit the reset where we can (pmap adds a compile), but brax 0.14.2's
+      # jitted re-reset between evaluations gets [devices, envs] keys that
+      # only its pmap path unbatches.
+      use_pmap_on_reset=config.num_resets_per_eval > 0)
   try:
     _, params, _ = ppo_train.train(
         KeepMetricsWrapper(env), **dict(

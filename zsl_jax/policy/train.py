@@ -19,8 +19,8 @@ import time
 from typing import Any, Callable, Sequence
 
 import jax
-import jax.numpy as jnp
 import numpy as np
+from brax.envs import base as brax_base
 
 from zsl_jax.policy.config import PPOConfig
 
@@ -180,7 +180,7 @@ def _scalars(metrics: dict[str, Any]) -> dict[str, float]:
   return out
 
 
-class KeepMetricsWrapper:
+class KeepMetricsWrapper(brax_base.Wrapper):
   """Keeps metric keys that outer wrappers added to the state.
 
   brax's ``EvalWrapper`` puts ``metrics['reward']`` in the state and then
@@ -189,20 +189,9 @@ class KeepMetricsWrapper:
   merges the old keys back in.
   """
 
-  def __new__(cls, env):
-    from brax.envs.base import Wrapper
-
-    class _Keep(Wrapper):
-
-      def step(self, state, action):
-        nstate = self.env.step(state, action)
-        return nstate.replace(metrics=dict(state.metrics, **nstate.metrics))
-
-      @property
-      def task_name(self):
-        return self.env.task_name
-
-    return _Keep(env)
+  def step(self, state, action):
+    nstate = self.env.step(state, action)
+    return nstate.replace(metrics=dict(state.metrics, **nstate.metrics))
 
 
 def train_policy(env, config: PPOConfig, progress_fn: Callable[[int, dict],

@@ -209,8 +209,8 @@ def train_policy(env, config: PPOConfig, progress_fn: Callable[[int, dict],
       (our env steps per second since the previous call).
     progress: show a tqdm bar (steps, return, steps/s).
     out_dir: if given, per-evaluation checkpoints (brax's format, named by
-      env step) go to ``out_dir/checkpoints`` and the final policy to ``out_dir/policy``, the
-      history to ``out_dir/history.json``.
+      env step) go to ``out_dir/checkpoints``, the final policy to
+      ``out_dir/policy`` and the history to ``out_dir/history.json``.
     resume: continue from the latest checkpoint in ``out_dir/checkpoints``.
       brax saves params and normalizer only, so the optimizer state starts
       afresh; the steps already done count toward ``num_timesteps``.

@@ -298,8 +298,10 @@ def run_pipeline(args) -> int:
   dt = ModelEnv(model, args.robot, args.tasks[0]).dt
   figs = {'learning_curve': plots.plot_learning_curves(
       histories, os.path.join(out, 'learning_curve.png')),
-          'paths': plots.plot_paths(results, os.path.join(out, 'paths.png'),
-                                    labels=('policy',))}
+          'paths': plots.plot_paths(
+              dict(results, untrained={'arrays': {'policy': results[
+                  args.tasks[0]]['arrays']['random']}}),
+              os.path.join(out, 'paths.png'), labels=('policy',))}
   z_curves = {task: results[task]['arrays']['policy'] for task in args.tasks}
   z_curves['random'] = results[args.tasks[0]]['arrays']['random']
   figs['z'] = plots.plot_z(z_curves, os.path.join(out, 'z.png'), dt=dt,

@@ -10,7 +10,6 @@ evaluate() report beside them as ``open_loop_error.json`` and its plot as
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import json
 import os

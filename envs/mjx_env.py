@@ -125,8 +125,11 @@ class RobotEnv(brax_base.Env):
     obs = self.observe(data)
     reward, done = tasks_lib.reward_and_done(self._task, self.ctx, state.obs,
                                              action, obs)
+    # Keys that wrappers put in the metrics (brax's EvalWrapper adds
+    # 'reward') are kept, so a scan over steps sees one carry structure.
+    metrics = dict(state.metrics, **self._metrics(data, reward))
     return state.replace(pipeline_state=data, obs=obs, reward=reward,
-                         done=done, metrics=self._metrics(data, reward))
+                         done=done, metrics=metrics)
 
   # -- helpers ----------------------------------------------------------------
   def observe(self, data: mjx.Data) -> jax.Array:

@@ -186,3 +186,12 @@ def test_batched_through_vmap(rollout):
   assert batch.shape == (2, env.observation_size)
   # Different keys give different resets.
   assert not np.allclose(batch[0], batch[1])
+
+
+def test_step_keeps_metric_keys_that_wrappers_add(rollout):
+  env, (state0, *_) = rollout
+  # brax's EvalWrapper adds metrics['reward'] and scans the inner step: the
+  # key must survive a step (the scan carry keeps one structure).
+  state = state0.replace(metrics=dict(state0.metrics, reward=state0.reward))
+  out = jax.eval_shape(env.step, state, jnp.zeros(env.action_size))
+  assert set(out.metrics) == set(state.metrics)

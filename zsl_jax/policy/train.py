@@ -20,7 +20,6 @@ from typing import Any, Callable, Sequence
 
 import jax
 import numpy as np
-from brax.envs import base as brax_base
 
 from zsl_jax.policy.config import PPOConfig
 
@@ -180,20 +179,6 @@ def _scalars(metrics: dict[str, Any]) -> dict[str, float]:
   return out
 
 
-class KeepMetricsWrapper(brax_base.Wrapper):
-  """Keeps metric keys that outer wrappers added to the state.
-
-  brax's ``EvalWrapper`` puts ``metrics['reward']`` in the state and then
-  scans the inner step; an env whose ``step`` builds a fresh metrics dict
-  (as ``RobotEnv`` does) changes the scan carry's structure and fails. This
-  merges the old keys back in.
-  """
-
-  def step(self, state, action):
-    nstate = self.env.step(state, action)
-    return nstate.replace(metrics=dict(state.metrics, **nstate.metrics))
-
-
 def train_policy(env, config: PPOConfig, progress_fn: Callable[[int, dict],
                                                               None] | None = None,
                  progress: bool = False, out_dir: str | None = None,
@@ -299,8 +284,7 @@ def train_policy(env, config: PPOConfig, progress_fn: Callable[[int, dict],
       use_pmap_on_reset=config.num_resets_per_eval > 0)
   try:
     _, params, _ = ppo_train.train(
-        KeepMetricsWrapper(env), **dict(
-            ppo_kwargs, eval_env=KeepMetricsWrapper(eval_env or env)))
+        env, **dict(ppo_kwargs, eval_env=eval_env or env))
   finally:
     if bar is not None:
       bar.close()

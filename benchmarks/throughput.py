@@ -76,7 +76,7 @@ def main(argv=None) -> dict:
   p = argparse.ArgumentParser(description=__doc__,
                               formatter_class=argparse.RawTextHelpFormatter)
   p.add_argument('--robots', default=','.join(envs.ROBOTS))
-  p.add_argument('--batch-sizes', default='1,256,4096,16384')
+  p.add_argument('--batch-sizes', default='4096,16384,1,256')
   p.add_argument('--steps', type=int, default=100)
   p.add_argument('--repeats', type=int, default=3)
   p.add_argument('--no-brax', action='store_true')
@@ -101,17 +101,21 @@ def main(argv=None) -> dict:
         json.dump(result, f, indent=1)
       os.replace(args.out + '.tmp', args.out)
 
-  for robot in robots:
-    ours = envs.make(robot)
-    theirs = None if args.no_brax else brax_envs.get_environment(
-        BRAX_NAMES[robot], backend='mjx')
-    for batch in sizes:
+  ours = {r: envs.make(r) for r in robots}
+  theirs = {r: None if args.no_brax else brax_envs.get_environment(
+      BRAX_NAMES[r], backend='mjx') for r in robots}
+  # Batch sizes outermost, in the order given: a run cut short by a time
+  # limit still has every robot at the first sizes.
+  for batch in sizes:
+    for robot in robots:
       row = {'robot': robot, 'batch': batch}
-      variants = [('ours', lambda: stepper(ours, batch, args.steps))]
-      if theirs is not None:
-        variants.append(('brax', lambda: stepper(theirs, batch, args.steps)))
+      variants = [('ours', lambda: stepper(ours[robot], batch, args.steps))]
+      if theirs[robot] is not None:
+        variants.append(
+            ('brax', lambda: stepper(theirs[robot], batch, args.steps)))
       if batch in collect_sizes:
-        variants.append(('collect', lambda: collector(ours, batch, args.steps)))
+        variants.append(
+            ('collect', lambda: collector(ours[robot], batch, args.steps)))
       for name, build in variants:
         first, best = time_fn(build(), args.repeats)
         row[f'{name}_sps'] = batch * args.steps / best

@@ -9,6 +9,19 @@ least-squares linear baselines.
   python benchmarks/fit.py --all
   python benchmarks/fit.py --tiny                  # CPU smoke run
   python benchmarks/fit.py --data d.npz --tiny     # skip the collection
+
+Measured (hopper, 100,000 random tuples: 100 rows of 1,000 steps, 1,860
+episodes; default SelfModelConfig and FitConfig: hidden 256, decoder 256,
+seq_len 100, batch 256, 25,600 windows an epoch, patience 10):
+
+* one H100 (jax 0.11.2): 24,600 windows/s (2.5M open-loop steps/s), 1.04 s
+  an epoch, 30 s compile and first epoch; plateau at epoch 75 (107.9 s),
+  stopped at 86 (124 s). Normalised open-loop MSE at 1 / 10 / 50 / 100
+  steps: model 0.0019 / 0.0094 / 0.098 / 0.58, state stays 0.048 / 0.71 /
+  3.07 / 4.21, linear 0.0081 / 0.18 / 1.73 / 9.22 (few random hopper
+  episodes reach 100 steps, so that column rests on few windows).
+* this project's 2-core CPU: about 140 to 190 windows/s at the same sizes
+  (an epoch of the default size would take about 2.5 minutes).
 """
 
 from __future__ import annotations

@@ -67,26 +67,12 @@ def parse(argv=None) -> argparse.Namespace:
   return args
 
 
-def load_data(path: str):
-  """``zsl_jax.data.load``, or, where MuJoCo is not installed (a bare GPU
-  machine), the arrays read without the sensor-layout check."""
-  from zsl_jax import data as data_lib
-  try:
-    return data_lib.load(path)
-  except ImportError as e:  # no MuJoCo/brax, or no installed zsl_jax.envs
-    print(f'note: {e}; reading {path} without layout checks')
-    with np.load(path, allow_pickle=False) as f:
-      meta = json.loads(str(f['meta']))
-      return data_lib.Dataset(**{k: f[k] for k in data_lib._ARRAYS},
-                              meta=meta)
-
-
 def bench_one(robot: str | None, args) -> dict[str, Any]:
   from zsl_jax import data as data_lib
   from zsl_jax.selfmodel import FitConfig, SelfModelConfig, fit
   t0 = time.perf_counter()
   if args.data:
-    ds = load_data(args.data)
+    ds = data_lib.load(args.data)
     collect_s = None
   else:
     ds = data_lib.collect(robot, args.steps, num_envs=args.num_envs,

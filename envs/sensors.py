@@ -64,6 +64,22 @@ class SensorSpec:
   def joint_names(self) -> tuple[str, ...]:
     return tuple(n[len('qpos:'):] for n in self.names if n.startswith('qpos:'))
 
+  def require(self, what: str, robot: str, names, remedy: str) -> None:
+    """Raises a clear ValueError unless something built for ``robot`` and
+    reading sensors ``names`` (a dataset, a self-model, a policy) fits.
+
+    Args:
+      what: what is checked, for the message ("the policy").
+      robot: the robot it was made for.
+      names: the sensor names it reads.
+      remedy: what the user should do, for the message.
+    """
+    if robot != self.robot:
+      raise ValueError(f'{what} is of robot {robot!r}, not {self.robot!r}')
+    if tuple(names) != self.names:
+      raise ValueError(f'{what} reads sensors {list(names)}, but '
+                       f'{self.robot} has {list(self.names)}; {remedy}')
+
   def to_json(self) -> dict:
     return {'robot': self.robot, 'names': list(self.names)}
 

@@ -135,7 +135,7 @@ def test_bad_files_give_clear_errors(hopper_data, tmp_path):
       meta=dict(hopper_data.meta,
                 sensor_names=list(reversed(hopper_data.sensor_names))))
   other = renamed.save(str(tmp_path / 'layout.npz'))
-  with pytest.raises(ValueError, match='sensor layout'):
+  with pytest.raises(ValueError, match='reads sensors'):
     data.load(other)
   not_ours = tmp_path / 'other.npz'
   np.savez(not_ours, x=np.zeros(3))

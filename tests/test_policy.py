@@ -263,7 +263,7 @@ def test_policy_evaluates_in_mjx(trained, model):
   for arr in res['arrays'].values():
     assert np.all(arr['rewards'][~arr['alive']] == 0)
   # A policy evaluated on another robot.
-  with pytest.raises(ValueError, match='trained for ant'):
+  with pytest.raises(ValueError, match="policy is of robot 'ant'"):
     evaluate(artifact, 'hopper', 'walk', episodes=2, episode_length=5)
   with pytest.raises(ValueError, match='unknown task'):
     evaluate(artifact, ROBOT, 'fly', episodes=2, episode_length=5)
@@ -351,7 +351,7 @@ def test_cli_bad_inputs(trained, capsys):
   rc = cli.main(['eval', '--policy', os.path.join(out, 'policy'), '--robot',
                  'hopper', '--task', 'walk', '--episodes', '2',
                  '--episode-length', '5'])
-  assert rc == 2 and 'trained for ant' in capsys.readouterr().err
+  assert rc == 2 and "policy is of robot 'ant'" in capsys.readouterr().err
   with pytest.raises(SystemExit):
     cli.main(['run', '--robot', ROBOT, '--tasks', 'walk,fly', '--tiny'])
   assert 'unknown task' in capsys.readouterr().err

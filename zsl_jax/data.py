@@ -279,10 +279,7 @@ def _check(ds: Dataset, path: str, robot: str | None) -> None:
   if ds.robot not in envs.ROBOTS:
     raise ValueError(f'{path} is of unknown robot {ds.robot!r}')
   spec = envs.sensor_spec(ds.robot)
-  if ds.sensor_names != spec.names:
-    raise ValueError(
-        f'{path} has sensor layout {list(ds.sensor_names)}, but {ds.robot} '
-        f'now has {list(spec.names)}; collect the data again')
+  spec.require(path, ds.robot, ds.sensor_names, 'collect the data again')
   e, t, d = ds.obs.shape
   shapes = {'actions': (e, t, ds.meta['action_size']), 'next_obs': (e, t, d),
             'dones': (e, t), 'terminated': (e, t)}

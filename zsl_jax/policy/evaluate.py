@@ -117,12 +117,8 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
   """
   policy = _as_policy(policy)
   env = envs_lib.make(robot, task=task)  # ValueError on unknown robot/task
-  if policy.robot != env.robot.name:
-    raise ValueError(f'the policy was trained for {policy.robot}, not '
-                     f'{env.robot.name}')
-  if tuple(policy.sensor_names) != tuple(env.spec.names):
-    raise ValueError('the policy reads another sensor layout than '
-                     f'{env.robot.name} has now; train it again')
+  env.spec.require('the policy', policy.robot, policy.sensor_names,
+                   'train it again')
   if episodes < 1:
     raise ValueError(f'episodes must be positive, got {episodes}')
   T = int(episode_length or env.episode_length)

@@ -62,13 +62,8 @@ def check_compatible(self_model, robot: envs_lib.RobotConfig,
     action_size: that robot's action size.
   """
   cfg = self_model.config
-  if cfg.robot != robot.name:
-    raise ValueError(f'the self-model is of robot {cfg.robot!r}, not '
-                     f'{robot.name!r}')
-  if tuple(cfg.sensor_names) != tuple(spec.names):
-    raise ValueError(
-        f'the self-model reads sensors {list(cfg.sensor_names)}, but '
-        f'{robot.name} has {list(spec.names)}; fit the model again')
+  spec.require('the self-model', cfg.robot, cfg.sensor_names,
+               'fit the model again')
   if int(cfg.state_size) != spec.size or int(cfg.action_size) != action_size:
     raise ValueError(
         f'the self-model maps {cfg.state_size} states / {cfg.action_size} '
@@ -134,12 +129,8 @@ class ModelEnv(brax_base.Env):
     if reset == 'dataset':
       if dataset is None:
         raise ValueError("reset='dataset' needs a dataset")
-      if dataset.robot != self.robot.name:
-        raise ValueError(f'the dataset holds {dataset.robot} data, not '
-                         f'{self.robot.name}')
-      if tuple(dataset.sensor_names) != tuple(self.spec.names):
-        raise ValueError('the dataset sensor layout differs from '
-                         f'{self.robot.name}\'s; collect it again')
+      self.spec.require('the dataset', dataset.robot, dataset.sensor_names,
+                        'collect it again')
       self._starts = jnp.asarray(initial_states(dataset))
     z_index = self.spec.index('z')
     self._z = z_index

@@ -370,7 +370,7 @@ def make_collect_fn(env, num_envs: int, block: int, reset_every: int):
 def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
             block: int = 100, reset_every: int = 10,
             progress: bool | Callable[[int, int], None] = False,
-            **env_kwargs) -> Dataset:
+            devices=None, **env_kwargs) -> Dataset:
   """Collects random-action rollouts of a robot.
 
   Args:
@@ -382,6 +382,10 @@ def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
     block: steps per jitted call; a progress update follows each call.
     reset_every: steps between fresh reset draws (see make_collect_fn).
     progress: True for a tqdm bar, or a callable ``(done_steps, total)``.
+    devices: devices to spread the envs over (default: all local ones); the
+      envs are split over them when there are several and ``num_envs``
+      divides by their count (see :mod:`zsl_jax.sharding`), and the data is
+      the same as on one device.
     **env_kwargs: passed to ``envs.make`` (e.g. ``n_frames``).
 
   Returns:
@@ -402,6 +406,14 @@ def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
   rng, key = jax.random.split(rng)
   state = jax.jit(jax.vmap(env.reset))(jax.random.split(key, num_envs))
   t = jnp.zeros((num_envs,), jnp.int32)
+  # Several devices: envs split over them; jit propagates the sharding from
+  # the state through the rollout (random draws are the same either way).
+  from zsl_jax import sharding
+  mesh = sharding.mesh_for(num_envs, devices)
+  if mesh is not None:
+    state, t = sharding.shard_batch((state, t), mesh)
+  elif devices is not None:
+    state, t = jax.device_put((state, t), list(devices)[0])
   bar = None
   if progress is True:
     from tqdm.auto import tqdm

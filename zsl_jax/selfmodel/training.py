@@ -23,6 +23,7 @@ import numpy as np
 import optax
 
 from zsl_jax import data as data_lib
+from zsl_jax import sharding as sharding_lib
 from zsl_jax.selfmodel import checkpoints
 from zsl_jax.selfmodel.evaluation import fit_linear
 from zsl_jax.selfmodel.losses import normalize_batch, selfmodel_loss
@@ -155,13 +156,17 @@ def make_epoch_fn(config: SelfModelConfig, fit_config: FitConfig):
     dones) on device, ``starts`` [M, 2]; metrics are epoch means, plus
     ``finite`` (every minibatch loss was finite) and ``grad_norm``.
   """
+  # Several local devices and a batch that splits over them: data parallel
+  # (params replicated, each minibatch's windows split over 'data', XLA
+  # averages the gradients); otherwise one device, as before.
+  mesh = sharding_lib.mesh_for(fit_config.batch_size)
   return _epoch_fn(config, fit_config.seq_len, fit_config.batch_size,
                    fit_config.num_batches, fit_config.learning_rate,
-                   fit_config.grad_clip)
+                   fit_config.grad_clip, mesh)
 
 
 @functools.lru_cache(maxsize=16)
-def _epoch_fn(config, n, b, num_batches, learning_rate, grad_clip):
+def _epoch_fn(config, n, b, num_batches, learning_rate, grad_clip, mesh=None):
   opt = make_optimizer(FitConfig(learning_rate=learning_rate,
                                  grad_clip=grad_clip))
 
@@ -180,7 +185,14 @@ def _epoch_fn(config, n, b, num_batches, learning_rate, grad_clip):
 
     def step(carry, batch_idx):
       params, opt_state = carry
-      batch = _windows_batch(arrays, starts[batch_idx], n, normalizer)
+      batch_starts = starts[batch_idx]
+      if mesh is not None:
+        batch_starts = jax.lax.with_sharding_constraint(
+            batch_starts, sharding_lib.batch_sharding(mesh))
+      batch = _windows_batch(arrays, batch_starts, n, normalizer)
+      if mesh is not None:
+        batch = jax.lax.with_sharding_constraint(
+            batch, sharding_lib.batch_sharding(mesh))
       (_, metrics), grads = jax.value_and_grad(loss_fn, has_aux=True)(
           params, batch, normalizer)
       updates, opt_state = opt.update(grads, opt_state, params)
@@ -195,7 +207,16 @@ def _epoch_fn(config, n, b, num_batches, learning_rate, grad_clip):
     metrics['finite'] = finite
     return params, opt_state, metrics
 
-  return run_epoch
+  if mesh is None:
+    return run_epoch
+
+  def run_epoch_sharded(*args):
+    # Every input replicated on the mesh (a no-op from the second epoch on):
+    # the data stays resident on each device, the batch is split in the step.
+    return run_epoch(*sharding_lib.replicate(args, mesh))
+
+  run_epoch_sharded.jitted = run_epoch  # to lower / inspect
+  return run_epoch_sharded
 
 
 def make_eval_fn(config: SelfModelConfig, fit_config: FitConfig):

@@ -216,6 +216,7 @@ def _epoch_fn(config, n, b, num_batches, learning_rate, grad_clip, mesh=None):
     return run_epoch(*sharding_lib.replicate(args, mesh))
 
   run_epoch_sharded.jitted = run_epoch  # to lower / inspect
+  run_epoch_sharded.mesh = mesh
   return run_epoch_sharded
 
 
@@ -373,6 +374,10 @@ def fit(train, val, model_config: SelfModelConfig | None = None,
         val_starts)
     run_epoch = make_epoch_fn(config, fit_config)
     run_eval = make_eval_fn(config, fit_config)
+    if getattr(run_epoch, 'mesh', None) is not None:  # data parallel: the
+      # data resident on every device once, not copied there every epoch
+      arrays, starts_d = sharding_lib.replicate((arrays, starts_d),
+                                                run_epoch.mesh)
     epoch_key = jax.random.fold_in(state['rng'], 0xE90C)
 
     bar = None

@@ -1,0 +1,340 @@
+"""The paper's data-efficiency experiment, one configuration per command.
+
+**Model-trained run** (robot, data size, seed): collect ``--tuples`` random
+(S_t, A_t, S_{t+1}) tuples for training plus a validation slice (one row in
+20, at least one row: the paper's 100,000 + 5,000), fit a self-model on them,
+train PPO inside the self-model only (``ppo_config(robot)``: 1,000,000 model
+steps), and roll the policy out on the real MJX robot. The MJX return and
+every real tuple used go to ``OUT_DIR/model_{robot}_{task}_n{tuples}_s{seed}
+.json``; a command whose file exists does nothing, so a sweep resumes where
+it stopped.
+
+**Baseline** (``--baseline``): PPO on the real MJX env, recording the
+learning curve (deterministic MJX return of ``num_eval_envs`` episodes
+against real env steps, up to ``--real-steps``, 1,000,000 by default) to
+``OUT_DIR/baseline_{robot}_{task}_s{seed}.json``. Its settings are chosen
+for *sample* efficiency, not speed, since the factor divides by real steps:
+16 envs and unrolls of 16 steps with 8 minibatches, so a PPO update follows
+every 2,048 real steps (classic MuJoCo PPO's n_steps = 2048), and 10 passes
+over each batch (``num_updates_per_batch``; classic PPO's n_epochs = 10)
+squeeze each real step for more gradient steps; 256 envs and 4 passes
+(``ppo_config``) spend ~8x more real steps per update. Learning rate,
+entropy, discount, networks and episode length stay ``ppo_config``'s, the
+same as the model-trained PPO, so the two optimise the same objective.
+``benchmarks/summarize.py`` turns both kinds of file into the paper's table.
+
+  python benchmarks/data_efficiency.py --robot hopper --tuples 1000 --seed 0
+  python benchmarks/data_efficiency.py --robot hopper --baseline --seed 0
+  python benchmarks/data_efficiency.py --tiny --out-dir /tmp/de   # CPU smoke
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import os
+import sys
+import time
+from typing import Any, Callable
+
+import jax
+import numpy as np
+
+import zsl_jax  # noqa: F401  (installs the brax compat shim)
+
+SIZES = (1_000, 10_000, 100_000)
+# Sample-efficient real-env PPO (see the module docstring for why).
+BASELINE_PPO = dict(num_envs=16, batch_size=16, unroll_length=16,
+                    num_minibatches=8, num_updates_per_batch=10,
+                    num_evals=41, num_eval_envs=16)
+# CPU smoke sizes; the tests share MJX compiles with ppo_speed.py's --tiny,
+# so keep the env counts and episode lengths equal to its TINY.
+TINY = dict(tuples=2_000, rows=20, episodes=4, episode_length=20,
+            real_steps=480, hidden=32, seq_len=10, num_evals=3)
+
+
+def tiny_fit_config(seed: int):
+  from zsl_jax.selfmodel import FitConfig
+  return FitConfig(seq_len=TINY['seq_len'], batch_size=32, max_epochs=2,
+                   windows_per_epoch=256, val_windows=128, val_batch_size=128,
+                   patience=2, seed=seed)
+
+
+def data_layout(tuples: int) -> tuple[int, int, int]:
+  """(train rows, validation rows, steps per row) for ``tuples`` train tuples.
+
+  Rows of up to 1,000 steps (the robot's episode length), at least 10 rows
+  so random resets cover the start distribution; validation is 1 row in 20,
+  at least one: 1,000 -> 10 + 1 rows of 100 steps, 10,000 -> 10 + 1 rows of
+  1,000, 100,000 -> 100 + 5 rows of 1,000 (the paper's 105,000).
+  """
+  steps = max(10, min(1000, tuples // 10))
+  steps = steps // 10 * 10  # collect() rounds rows to reset_every = 10
+  rows = max(2, math.ceil(tuples / steps))
+  return rows, max(1, round(rows / 20)), steps
+
+
+def pick_seq_len(train, val, longest: int) -> int:
+  """The longest window <= ``longest`` that both splits hold windows of.
+
+  Random hopper episodes rarely last 100 steps, so 1,000 tuples may hold no
+  100-step window inside one episode; the paper's n = 100 is kept where the
+  data allows.
+  """
+  for n in (longest, 50, 20, 10, 5):
+    if n <= longest and len(train.window_starts(n)) >= 1 and len(
+        val.window_starts(n)) >= 1:
+      return n
+  raise ValueError('the data holds no 5-step window inside one episode')
+
+
+def fit_model(robot: str, tuples: int, seed: int, tiny: bool,
+              rows: int | None = None) -> tuple[Any, dict[str, Any]]:
+  """Collects random data and fits a self-model.
+
+  Returns:
+    (the SelfModel, a JSON record: tuple counts, seconds, fit summary).
+  """
+  from zsl_jax import data as data_lib
+  from zsl_jax.selfmodel import FitConfig, SelfModelConfig, fit
+  if tiny:
+    train_rows, val_rows = TINY['rows'] - 1, 1
+    steps = tuples // TINY['rows']
+  else:
+    train_rows, val_rows, steps = data_layout(tuples)
+  if rows is not None:
+    train_rows, val_rows = rows - 1, 1
+  t0 = time.perf_counter()
+  ds = data_lib.collect(robot, (train_rows + val_rows) * steps,
+                        num_envs=train_rows + val_rows, seed=seed)
+  collect_s = time.perf_counter() - t0
+  train, val = ds.split(num_val_envs=val_rows, seed=seed)
+  if tiny:
+    model_cfg = SelfModelConfig(hidden_size=TINY['hidden'],
+                                decoder_layers=(TINY['hidden'],))
+    fit_cfg = tiny_fit_config(seed)
+  else:
+    model_cfg = SelfModelConfig()
+    fit_cfg = FitConfig(seed=seed)
+  import dataclasses
+  fit_cfg = dataclasses.replace(
+      fit_cfg, seq_len=pick_seq_len(train, val, fit_cfg.seq_len))
+  t0 = time.perf_counter()
+  model, hist = fit(train, val, model_cfg, fit_cfg)
+  fit_s = time.perf_counter() - t0
+  record = {
+      'train_tuples': int(train.num_tuples), 'val_tuples': int(val.num_tuples),
+      # Every real tuple the method consumed: the factor's denominator.
+      'real_tuples': int(ds.num_tuples), 'episodes': int(ds.num_episodes),
+      'rows': int(ds.num_envs), 'steps_per_row': int(ds.steps_per_env),
+      'collect_s': collect_s, 'fit_s': fit_s,
+      'fit_epochs': len(hist['seconds']), 'best_epoch': hist['best_epoch'],
+      'best_val': _num(hist['best_val']), 'stop_reason': hist['stop_reason'],
+      'model_config': model.config.to_dict(), 'fit_config': fit_cfg.to_dict()}
+  return model, record
+
+
+def model_ppo_config(robot: str, seed: int, tiny: bool):
+  from zsl_jax.policy import config as cfg
+  if tiny:
+    return cfg.tiny(seed=seed, num_evals=TINY['num_evals'])
+  return cfg.ppo_config(robot, seed=seed)
+
+
+def baseline_ppo_config(robot: str, seed: int, tiny: bool,
+                        real_steps: int | None):
+  from zsl_jax.policy import config as cfg
+  if tiny:
+    c = cfg.tiny(seed=seed, num_evals=TINY['num_evals'])
+    return c.replace(num_timesteps=real_steps or TINY['real_steps'])
+  return cfg.ppo_config(robot, seed=seed, **BASELINE_PPO,
+                        num_timesteps=real_steps or 1_000_000)
+
+
+def _num(x) -> float | None:
+  try:
+    x = float(x)
+  except (TypeError, ValueError):
+    return None
+  return x if math.isfinite(x) else None
+
+
+def curve(history: list[dict[str, float]]) -> dict[str, list]:
+  """The learning curve of a ``train_policy`` history (env steps, return)."""
+  return {'steps': [int(r['step']) for r in history],
+          'return': [_num(r.get('eval/episode_reward')) for r in history],
+          'return_std': [_num(r.get('eval/episode_reward_std'))
+                         for r in history],
+          'wall_s': [float(r['wall_s']) for r in history]}
+
+
+class ReachedTarget(Exception):
+  """Raised from a progress callback to stop brax PPO early."""
+
+
+def train_until(env, config, target: float | None,
+                on_row: Callable[[dict], None] | None = None
+                ) -> tuple[list[dict[str, float]], bool, float]:
+  """PPO in ``env``, stopped at the first evaluation whose return >= target.
+
+  Returns:
+    (history rows, whether the target was reached, wall seconds).
+  """
+  from zsl_jax.policy.train import train_policy
+  rows: list[dict[str, float]] = []
+
+  def progress(step, row):
+    rows.append(row)
+    if on_row is not None:
+      on_row(row)
+    ret = row.get('eval/episode_reward')
+    if target is not None and step > 0 and ret is not None and ret >= target:
+      raise ReachedTarget
+
+  t0 = time.perf_counter()
+  reached = False
+  try:
+    train_policy(env, config, progress_fn=progress)
+  except ReachedTarget:
+    reached = True
+  return rows, reached, time.perf_counter() - t0
+
+
+def run_model_config(robot: str, task: str, tuples: int, seed: int,
+                     tiny: bool = False, episodes: int | None = None
+                     ) -> dict[str, Any]:
+  """collect -> fit -> PPO in the model -> MJX return; a JSON record."""
+  from zsl_jax.policy.evaluate import evaluate, json_summary
+  from zsl_jax.policy.model_env import ModelEnv
+  from zsl_jax.policy.train import train_policy
+  model, rec = fit_model(robot, tuples, seed, tiny)
+  ppo = model_ppo_config(robot, seed, tiny)
+  env = ModelEnv(model, robot, task)
+  t0 = time.perf_counter()
+  artifact, hist = train_policy(env, ppo)
+  ppo_s = time.perf_counter() - t0
+  episodes = episodes or (TINY['episodes'] if tiny else ppo.num_eval_envs)
+  length = TINY['episode_length'] if tiny else ppo.episode_length
+  t0 = time.perf_counter()
+  res = json_summary(evaluate(artifact, robot, task, episodes=episodes,
+                              seed=seed, episode_length=length,
+                              self_model=model))
+  eval_s = time.perf_counter() - t0
+  rec.update(
+      kind='model', robot=robot, task=task, tuples=int(tuples),
+      seed=int(seed), tiny=bool(tiny), ppo_s=ppo_s, eval_s=eval_s,
+      model_steps=int(hist[-1]['step']) if hist else 0,
+      mjx_return=res['policy']['return_mean'],
+      mjx_return_std=res['policy']['return_std'],
+      random_return=res['random']['return_mean'],
+      model_predicted_return=res['model']['return_mean'],
+      eval_episodes=int(episodes), eval_episode_length=int(length),
+      model_curve=curve(hist), eval=res, ppo_config=ppo.to_json())
+  return rec
+
+
+def run_baseline(robot: str, task: str, seed: int, tiny: bool = False,
+                 real_steps: int | None = None) -> dict[str, Any]:
+  """PPO on the real MJX env; its learning curve in real steps."""
+  from zsl_jax import envs
+  ppo = baseline_ppo_config(robot, seed, tiny, real_steps)
+  env = envs.make(robot, task=task)
+  rows, _, wall = train_until(env, ppo, None)
+  return {'kind': 'baseline', 'robot': robot, 'task': task, 'seed': int(seed),
+          'tiny': bool(tiny), 'wall_s': wall,
+          'real_steps': int(rows[-1]['step']) if rows else 0,
+          'eval_episodes': ppo.num_eval_envs,
+          'eval_episode_length': ppo.episode_length,
+          'curve': curve(rows), 'ppo_config': ppo.to_json()}
+
+
+def out_path(out_dir: str, kind: str, robot: str, task: str, seed: int,
+             tuples: int | None = None) -> str:
+  if kind == 'baseline':
+    name = f'baseline_{robot}_{task}_s{seed}.json'
+  else:
+    name = f'model_{robot}_{task}_n{tuples}_s{seed}.json'
+  return os.path.join(out_dir, name)
+
+
+def write_json(path: str, obj: dict[str, Any]) -> None:
+  os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+  with open(path + '.tmp', 'w') as f:
+    json.dump(obj, f, indent=1)
+  os.replace(path + '.tmp', path)  # a killed run leaves no half file
+
+
+def parse(argv=None) -> argparse.Namespace:
+  p = argparse.ArgumentParser(description=__doc__,
+                              formatter_class=argparse.RawTextHelpFormatter)
+  p.add_argument('--robot', default='hopper')
+  p.add_argument('--task', default='walk')
+  p.add_argument('--tuples', type=int, default=None,
+                 help=f'random training tuples, one of {SIZES} (default '
+                 f'{SIZES[0]}; any size with --tiny)')
+  p.add_argument('--seed', type=int, default=0)
+  p.add_argument('--baseline', action='store_true',
+                 help='PPO on the real env: the learning curve')
+  p.add_argument('--real-steps', type=int, default=None,
+                 help='baseline length in real steps (default 1,000,000)')
+  p.add_argument('--episodes', type=int, default=None,
+                 help='MJX evaluation episodes of the model-trained policy')
+  p.add_argument('--out-dir', default='runs/data_efficiency')
+  p.add_argument('--force', action='store_true', help='redo an existing file')
+  p.add_argument('--tiny', action='store_true', help='CPU smoke sizes')
+  args = p.parse_args(argv)
+  if args.tuples is None:
+    args.tuples = TINY['tuples'] if args.tiny else SIZES[0]
+  if not (args.tiny or args.baseline) and args.tuples not in SIZES:
+    p.error(f'--tuples must be one of {SIZES} (or use --tiny)')
+  return args
+
+
+def main(argv=None) -> dict[str, Any]:
+  args = parse(argv)
+  kind = 'baseline' if args.baseline else 'model'
+  path = out_path(args.out_dir, kind, args.robot, args.task, args.seed,
+                  args.tuples)
+  if os.path.exists(path) and not args.force:
+    print(f'{path} exists: skipped', file=sys.stderr)
+    with open(path) as f:
+      result = json.load(f)
+    result['skipped'] = True
+    return result
+  t0 = time.perf_counter()
+  if args.baseline:
+    result = run_baseline(args.robot, args.task, args.seed, args.tiny,
+                          args.real_steps)
+  else:
+    result = run_model_config(args.robot, args.task, args.tuples, args.seed,
+                              args.tiny, args.episodes)
+  result.update(total_s=time.perf_counter() - t0,
+                device=str(jax.devices()[0].device_kind),
+                backend=jax.default_backend())
+  from zsl_jax import data as data_lib
+  result['versions'] = data_lib.versions()
+  write_json(path, result)
+  result['path'] = path
+  if args.baseline:
+    c = result['curve']
+    print(f'baseline {args.robot}/{args.task} seed {args.seed}: '
+          f'{result["real_steps"]:,} real steps in {result["wall_s"]:.0f} s')
+    print(f'{"real steps":>12}{"MJX return":>12}')
+    for s, r in zip(c['steps'], c['return']):
+      print(f'{s:>12,}{r if r is not None else float("nan"):>12.4g}')
+  else:
+    print(f'| robot | tuples | seed | real tuples | MJX return | random | '
+          f'model predicted | collect s | fit s | PPO s |\n|---|---:|---:|'
+          f'---:|---:|---:|---:|---:|---:|---:|\n| {args.robot} | '
+          f'{args.tuples:,} | {args.seed} | {result["real_tuples"]:,} | '
+          f'{result["mjx_return"]:.4g} | {result["random_return"]:.4g} | '
+          f'{result["model_predicted_return"]:.4g} | '
+          f'{result["collect_s"]:.1f} | {result["fit_s"]:.1f} | '
+          f'{result["ppo_s"]:.1f} |')
+  print(f'-> {path}')
+  return result
+
+
+if __name__ == '__main__':
+  main()

@@ -8,10 +8,7 @@ import os
 import pytest
 
 from zsl_jax import cli
-from zsl_jax.policy.train import enable_compilation_cache, load_policy
-
-enable_compilation_cache(os.environ.get('ZSL_JAX_TEST_CACHE',
-                                        '/tmp/zsl_jax_test_jax_cache'))
+from zsl_jax.policy.train import load_policy
 
 
 def test_zsl_run_tiny(tmp_path, capsys):

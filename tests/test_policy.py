@@ -21,15 +21,11 @@ from zsl_jax import envs
 from zsl_jax.policy import config as cfg_lib
 from zsl_jax.policy.evaluate import evaluate, json_summary
 from zsl_jax.policy.model_env import ModelEnv, initial_states
-from zsl_jax.policy.train import (PolicyArtifact, enable_compilation_cache,
-                                  load_policy, train_policy)
+from zsl_jax.policy.train import PolicyArtifact, load_policy, train_policy
 from zsl_jax.selfmodel import SelfModel, SelfModelConfig
 
 ROBOT = 'ant'
 EPISODE = 20
-
-enable_compilation_cache(os.environ.get('ZSL_JAX_TEST_CACHE',
-                                        '/tmp/zsl_jax_test_jax_cache'))
 
 
 def _model(robot: str, seed: int = 0) -> SelfModel:

@@ -1,0 +1,297 @@
+"""PPO throughput: the real MJX env, the self-model env and a zero-cost env.
+
+For one robot and task, the same brax PPO settings train in
+
+* ``real``: the MJX robot (``envs.make``);
+* ``model``: the self-model env (``ModelEnv``) of ``--model PATH``, or, when
+  no model is given, a random-weight GRU-256 self-model
+  (``SelfModel.create``) as a stand-in: it costs the same to step as a
+  trained one of that size, and the output says which was used;
+* ``zero``: a brax Env with the same observation and action sizes whose step
+  does next to nothing: the ceiling, PPO's own cost.
+
+Timing is ours, not brax's ``training/sps`` (inflated when
+``num_resets_per_eval > 0``): the wall clock between ``train_policy``'s
+progress calls, from the second call on (the first training epoch holds the
+compile). ``sps_wall`` counts the evaluations between epochs;
+``sps_train`` takes brax's own ``eval/walltime`` out. ``compile_s`` is the
+time to the second progress call beyond what the steady training rate
+explains (reset, evaluation and training-epoch compiles plus one
+evaluation). ``wall_to_n_s`` is the measured wall clock of the whole
+``train_policy`` call, for ``steps`` env steps.
+
+Each PPO training step collects ``--rounds`` unrolls from every env
+(``batch_size * num_minibatches = rounds * num_envs``); the rest is
+``ppo_config(robot)``. ``--pipeline`` instead times the whole model-based
+pipeline (collect + fit + PPO in the model, as ``data_efficiency.py``) and
+real-env PPO with the same PPO settings, stopped at the first evaluation
+whose MJX return reaches the model-trained policy's; both report the real
+steps they used.
+
+  python benchmarks/ppo_speed.py --robot hopper --num-envs 256,1024,4096,16384
+  python benchmarks/ppo_speed.py --robot hopper --pipeline --tuples 100000
+  python benchmarks/ppo_speed.py --tiny                       # CPU smoke
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import time
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+from brax.envs import base as brax_base
+
+import zsl_jax  # noqa: F401  (installs the brax compat shim)
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import data_efficiency as de  # noqa: E402  (the pipeline's stages)
+
+# CPU smoke sizes: tiny() PPO (8 envs, 20-step episodes), the same programs
+# as data_efficiency.py --tiny so the tests share MJX compiles.
+TINY = dict(num_envs='8', rounds=2, steps=480, num_evals=3, num_eval_envs=4,
+            hidden=32)
+
+
+class ZeroCostEnv(brax_base.Env):
+  """An env of a robot's sizes whose reset and step cost ~nothing.
+
+  obs [D] drifts with the action (so nothing is constant-folded away), the
+  reward is the mean action, and episodes never end early.
+  """
+
+  def __init__(self, real):
+    self.robot, self.spec, self.task_name = real.robot, real.spec, \
+        real.task_name
+    self._obs, self._act = int(real.observation_size), int(real.action_size)
+    self._episode_length = int(real.episode_length)
+
+  @property
+  def observation_size(self) -> int:
+    return self._obs
+
+  @property
+  def action_size(self) -> int:
+    return self._act
+
+  @property
+  def backend(self) -> str:
+    return 'zero'
+
+  @property
+  def episode_length(self) -> int:
+    return self._episode_length
+
+  def reset(self, rng: jax.Array) -> brax_base.State:
+    obs = jax.random.uniform(rng, (self._obs,), minval=-0.1, maxval=0.1)
+    zero = jnp.zeros((), jnp.float32)
+    return brax_base.State(pipeline_state=None, obs=obs, reward=zero,
+                           done=zero, metrics={'task_reward': zero})
+
+  def step(self, state: brax_base.State, action: jax.Array) -> brax_base.State:
+    a = jnp.resize(action, (self._obs,))  # [A] -> [D], repeated
+    reward = jnp.mean(action)
+    return state.replace(obs=0.99 * state.obs + 0.01 * a, reward=reward,
+                         metrics=dict(state.metrics, task_reward=reward))
+
+
+def stand_in_model(robot: str, hidden: int, seed: int = 0):
+  """A random-weight self-model of a robot (GRU ``hidden``, decoder hidden)."""
+  from zsl_jax import envs
+  from zsl_jax.selfmodel import SelfModel, SelfModelConfig
+  env = envs.make(robot)
+  cfg = SelfModelConfig(hidden_size=hidden, decoder_layers=(hidden,)).for_data(
+      robot, env.spec.names, env.observation_size, env.action_size)
+  return SelfModel.create(cfg, jax.random.PRNGKey(seed))
+
+
+def timing(rows: list[dict[str, float]], total_s: float) -> dict[str, Any]:
+  """Our rates from ``train_policy`` history rows (needs >= 3 rows)."""
+  if len(rows) < 3:
+    raise ValueError('timing needs >= 3 progress calls (num_evals >= 3)')
+  ev = lambda r: r.get('eval/walltime', 0.0)
+  steps = rows[-1]['step'] - rows[1]['step']
+  wall = rows[-1]['wall_s'] - rows[1]['wall_s']
+  eval_s = ev(rows[-1]) - ev(rows[1])
+  sps_wall, sps_train = steps / wall, steps / max(wall - eval_s, 1e-9)
+  first_steps = rows[1]['step'] - rows[0]['step']
+  compile_s = rows[1]['wall_s'] - first_steps / sps_wall
+  return {'steps': int(rows[-1]['step']), 'sps_wall': sps_wall,
+          'sps_train': sps_train, 'compile_s': compile_s,
+          'wall_to_n_s': total_s, 'timed_steps': int(steps),
+          'timed_wall_s': wall, 'timed_eval_s': eval_s,
+          'final_return': de._num(rows[-1].get('eval/episode_reward'))}
+
+
+def speed_config(robot: str, num_envs: int, args):
+  from zsl_jax.policy import config as cfg
+  base = cfg.tiny(seed=args.seed) if args.tiny else cfg.ppo_config(
+      robot, seed=args.seed)
+  rounds = args.rounds
+  if (rounds * num_envs) % base.num_minibatches:
+    raise ValueError(f'rounds * num_envs ({rounds} * {num_envs}) must be a '
+                     f'multiple of num_minibatches ({base.num_minibatches})')
+  c = base.replace(num_envs=num_envs,
+                   batch_size=rounds * num_envs // base.num_minibatches,
+                   num_evals=args.num_evals, num_eval_envs=args.num_eval_envs)
+  # At least one training step per evaluation epoch.
+  return c.replace(num_timesteps=max(
+      args.steps, (args.num_evals - 1) * c.steps_per_epoch()))
+
+
+def bench_speed(args) -> list[dict[str, Any]]:
+  from zsl_jax import envs
+  from zsl_jax.policy.model_env import ModelEnv
+  from zsl_jax.selfmodel import SelfModel
+  if args.model:
+    model, model_desc = SelfModel.load(args.model), f'trained: {args.model}'
+  else:
+    model = stand_in_model(args.robot, args.hidden, args.seed)
+    model_desc = (f'random-weight GRU-{args.hidden} stand-in '
+                  '(SelfModel.create), not a trained model')
+  real = envs.make(args.robot, task=args.task)
+  variants = {'real': lambda: real,
+              'model': lambda: ModelEnv(model, args.robot, args.task),
+              'zero': lambda: ZeroCostEnv(real)}
+  rows = []
+  for n in [int(x) for x in args.num_envs.split(',') if x]:
+    config = speed_config(args.robot, n, args)
+    row: dict[str, Any] = {'num_envs': n, 'model_desc': model_desc,
+                           'ppo_config': config.to_json()}
+    for name in args.envs.split(','):
+      hist, _, total = de.train_until(variants[name](), config, None)
+      row[name] = timing(hist, total)
+      print(json.dumps({'num_envs': n, 'env': name, **row[name]}),
+            file=sys.stderr, flush=True)
+    for a, b in (('model', 'real'), ('model', 'zero'), ('real', 'zero')):
+      if a in row and b in row:
+        row[f'{a}_over_{b}'] = row[a]['sps_train'] / row[b]['sps_train']
+    rows.append(row)
+  return rows
+
+
+def bench_pipeline(args) -> dict[str, Any]:
+  from zsl_jax import envs
+  from zsl_jax.policy.evaluate import evaluate, json_summary
+  from zsl_jax.policy.model_env import ModelEnv
+  from zsl_jax.policy.train import train_policy
+  t0 = time.perf_counter()
+  model, rec = de.fit_model(args.robot, args.tuples, args.seed, args.tiny)
+  ppo = de.model_ppo_config(args.robot, args.seed, args.tiny)
+  t1 = time.perf_counter()
+  artifact, hist = train_policy(ModelEnv(model, args.robot, args.task), ppo)
+  ppo_s = time.perf_counter() - t1
+  model_wall = time.perf_counter() - t0
+  # The real PPO's own evaluations (brax's, on MJX) judge it: the
+  # model-trained policy gets the same episodes and length here.
+  res = json_summary(evaluate(artifact, args.robot, args.task,
+                              episodes=ppo.num_eval_envs, seed=args.seed,
+                              episode_length=ppo.episode_length,
+                              random_floor=False))
+  target = res['policy']['return_mean']
+  real_cfg = ppo.replace(num_timesteps=args.max_real_steps or (
+      de.TINY['real_steps'] if args.tiny else 10 * ppo.num_timesteps),
+      num_evals=args.real_evals)
+  rows, reached, real_wall = de.train_until(
+      envs.make(args.robot, task=args.task), real_cfg, target)
+  return {
+      'model_pipeline': {
+          'real_steps': rec['real_tuples'], 'wall_s': model_wall,
+          'collect_s': rec['collect_s'], 'fit_s': rec['fit_s'],
+          'ppo_s': ppo_s, 'model_steps': int(hist[-1]['step']),
+          'mjx_return': target, 'fit': rec},
+      'real_ppo': {
+          'real_steps': int(rows[-1]['step']) if rows else 0,
+          'wall_s': real_wall, 'reached': reached,
+          'mjx_return': de._num(rows[-1].get('eval/episode_reward'))
+          if rows else None, 'curve': de.curve(rows),
+          'max_real_steps': real_cfg.num_timesteps},
+      'ppo_config': ppo.to_json()}
+
+
+def parse(argv=None) -> argparse.Namespace:
+  p = argparse.ArgumentParser(description=__doc__,
+                              formatter_class=argparse.RawTextHelpFormatter)
+  p.add_argument('--robot', default='hopper')
+  p.add_argument('--task', default='walk')
+  p.add_argument('--model', default=None, help='a fitted self-model folder')
+  p.add_argument('--hidden', type=int, default=256,
+                 help='stand-in model width when --model is not given')
+  p.add_argument('--num-envs', default='256,1024,4096,16384')
+  p.add_argument('--envs', default='real,model,zero')
+  p.add_argument('--steps', type=int, default=1_000_000,
+                 help='env steps per run (raised to one training step per '
+                 'evaluation epoch at least)')
+  p.add_argument('--rounds', type=int, default=1,
+                 help='unrolls per env per PPO training step')
+  p.add_argument('--num-evals', type=int, default=5)
+  p.add_argument('--num-eval-envs', type=int, default=16)
+  p.add_argument('--seed', type=int, default=0)
+  p.add_argument('--pipeline', action='store_true',
+                 help='model pipeline against real PPO to the same return')
+  p.add_argument('--tuples', type=int, default=100_000,
+                 help='--pipeline: random training tuples')
+  p.add_argument('--max-real-steps', type=int, default=None,
+                 help='--pipeline: cap on real PPO (default 10x model steps)')
+  p.add_argument('--real-evals', type=int, default=21,
+                 help='--pipeline: evaluations of the real PPO (its stop '
+                 'points)')
+  p.add_argument('--tiny', action='store_true', help='CPU smoke sizes')
+  p.add_argument('--out', default=None, help='JSON output file')
+  args = p.parse_args(argv)
+  if args.tiny:
+    defaults = p.parse_args([])
+    for k, v in TINY.items():
+      if getattr(args, k) == getattr(defaults, k):
+        setattr(args, k, v)
+    if args.tuples == defaults.tuples:
+      args.tuples = de.TINY['tuples']
+    if args.real_evals == defaults.real_evals:
+      args.real_evals = de.TINY['num_evals']
+  return args
+
+
+def main(argv=None) -> dict[str, Any]:
+  args = parse(argv)
+  from zsl_jax import data as data_lib
+  result: dict[str, Any] = {
+      'robot': args.robot, 'task': args.task, 'tiny': bool(args.tiny),
+      'device': str(jax.devices()[0].device_kind),
+      'backend': jax.default_backend(), 'versions': data_lib.versions()}
+  if args.pipeline:
+    result['pipeline'] = r = bench_pipeline(args)
+    m, q = r['model_pipeline'], r['real_ppo']
+    print(f'\n{args.robot}/{args.task} on {result["device"]}: target MJX '
+          f'return {m["mjx_return"]:.4g}')
+    print('| run | real steps | wall s | MJX return |\n|---|---:|---:|---:|')
+    print(f'| model pipeline (collect {m["collect_s"]:.0f} s + fit '
+          f'{m["fit_s"]:.0f} s + PPO {m["ppo_s"]:.0f} s) | '
+          f'{m["real_steps"]:,} | {m["wall_s"]:.1f} | {m["mjx_return"]:.4g} |')
+    print(f'| real PPO ({"reached" if q["reached"] else "NOT reached, cap"})'
+          f' | {q["real_steps"]:,} | {q["wall_s"]:.1f} | '
+          f'{q["mjx_return"] if q["mjx_return"] is not None else float("nan"):.4g} |')
+  else:
+    result['rows'] = rows = bench_speed(args)
+    print(f'\nPPO env steps/s on {result["device"]}, {args.robot}/'
+          f'{args.task}; model: {rows[0]["model_desc"] if rows else ""}')
+    print('| envs | env | compile s | steps/s (train) | steps/s (wall) | '
+          'wall to N s | N |\n|---:|---|---:|---:|---:|---:|---:|')
+    for row in rows:
+      for name in args.envs.split(','):
+        t = row[name]
+        print(f'| {row["num_envs"]:,} | {name} | {t["compile_s"]:.1f} | '
+              f'{t["sps_train"]:,.0f} | {t["sps_wall"]:,.0f} | '
+              f'{t["wall_to_n_s"]:.1f} | {t["steps"]:,} |')
+      print('| | ratios | ' + ', '.join(
+          f'{k} {row[k]:.3f}' for k in row if '_over_' in k) + ' | | | | |')
+  if args.out:
+    de.write_json(args.out, result)
+  return result
+
+
+if __name__ == '__main__':
+  main()

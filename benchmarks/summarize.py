@@ -1,0 +1,227 @@
+"""The paper's data-efficiency table from ``data_efficiency.py``'s JSON files.
+
+For each model-trained run (robot, data size, seed), the data reduction
+factor is
+
+    real steps the baseline PPO needs to reach the run's MJX return
+    -------------------------------------------------------------------
+    real tuples the self-model used (training + validation)
+
+The baseline curve of a robot is the mean over its baseline seeds (MJX
+return against real steps); "needs to reach" is the first crossing of its
+running maximum, linearly interpolated between evaluations. A run whose
+return the baseline never reaches gets a lower bound (the baseline's last
+step), marked ``>``; one at or below the untrained policy's return gets the
+curve's first step (usually 0). The table gives mean and standard deviation
+over seeds beside the paper's factors, and a plot shows the baseline curves
+with the model-trained returns as horizontal lines.
+
+  python benchmarks/summarize.py runs/data_efficiency --out table.md \\
+      --plot data_efficiency.png
+"""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import json
+import math
+import os
+from collections import defaultdict
+from typing import Any
+
+import numpy as np
+
+# The paper's table ("Self-Model" column: multiple of the self-model's data
+# that vanilla PPO needs for the same result). Walker2D is not in it.
+PAPER = {
+    'hopper': {1_000: 40.0, 10_000: 11.1, 100_000: 1.5},
+    'halfcheetah': {1_000: 118.0, 10_000: 14.7, 100_000: 1.67},
+    'ant': {1_000: 212.0, 10_000: 21.5, 100_000: 5.5},
+    'humanoid': {1_000: 526.0, 10_000: 33.9, 100_000: 10.0},
+}
+SIZES = (1_000, 10_000, 100_000)
+
+
+def load(paths: list[str]) -> tuple[list[dict], list[dict]]:
+  """(model-trained records, baseline records) from files or folders."""
+  files = []
+  for p in paths:
+    files += sorted(glob.glob(os.path.join(p, '*.json'))) if os.path.isdir(
+        p) else [p]
+  models, baselines = [], []
+  for f in files:
+    with open(f) as fh:
+      try:
+        d = json.load(fh)
+      except json.JSONDecodeError:
+        continue
+    if not isinstance(d, dict):
+      continue
+    if d.get('kind') == 'model':
+      models.append(d)
+    elif d.get('kind') == 'baseline':
+      baselines.append(d)
+  return models, baselines
+
+
+def mean_curve(baselines: list[dict]) -> tuple[np.ndarray, np.ndarray]:
+  """(steps [K], mean return [K]) over seeds, on the first seed's steps."""
+  first = baselines[0]['curve']
+  steps = np.asarray(first['steps'], float)
+  curves = []
+  for b in baselines:
+    s = np.asarray(b['curve']['steps'], float)
+    r = np.asarray([np.nan if v is None else v for v in b['curve']['return']],
+                   float)
+    ok = np.isfinite(r)
+    # Seeds of other lengths: compare only where every curve has data.
+    curves.append(np.where(steps <= s[ok].max(), np.interp(steps, s[ok], r[ok]),
+                           np.nan))
+  ret = np.mean(curves, axis=0)
+  keep = np.isfinite(ret)
+  return steps[keep], ret[keep]
+
+
+def steps_to_reach(steps: np.ndarray, returns: np.ndarray,
+                   target: float) -> tuple[float, bool]:
+  """Real steps where the curve's running max first reaches ``target``.
+
+  Args:
+    steps: [K] increasing env steps.
+    returns: [K] returns at those steps.
+    target: the return to reach.
+
+  Returns:
+    (steps, reached); not reached: (the last step, False).
+  """
+  best = np.maximum.accumulate(returns)
+  hit = np.nonzero(best >= target)[0]
+  if not len(hit):
+    return float(steps[-1]), False
+  i = int(hit[0])
+  if i == 0:
+    return float(steps[0]), True
+  r0, r1 = best[i - 1], best[i]
+  frac = (target - r0) / (r1 - r0) if r1 > r0 else 1.0
+  return float(steps[i - 1] + frac * (steps[i] - steps[i - 1])), True
+
+
+def factors(models: list[dict], baselines: list[dict]) -> list[dict]:
+  """One row per model-trained run: its factor against its robot's curve."""
+  by_robot = defaultdict(list)
+  for b in baselines:
+    by_robot[(b['robot'], b['task'])].append(b)
+  out = []
+  for m in models:
+    bs = by_robot.get((m['robot'], m['task']))
+    row = {k: m[k] for k in ('robot', 'task', 'tuples', 'seed', 'mjx_return',
+                             'real_tuples')}
+    if not bs:
+      row.update(factor=None, reached=None, baseline_steps=None)
+    else:
+      s, r = mean_curve(bs)
+      need, reached = steps_to_reach(s, r, m['mjx_return'])
+      row.update(baseline_steps=need, reached=reached,
+                 factor=need / m['real_tuples'])
+    out.append(row)
+  return out
+
+
+def table(rows: list[dict]) -> tuple[str, list[dict]]:
+  """The markdown table (robot x size) and its cells."""
+  cells = defaultdict(list)
+  for r in rows:
+    cells[(r['robot'], r['tuples'])].append(r)
+  robots = sorted({r['robot'] for r in rows},
+                  key=lambda x: (list(PAPER).index(x) if x in PAPER else 99, x))
+  sizes = sorted({r['tuples'] for r in rows} | set(SIZES))
+  lines = ['| robot | tuples | seeds | MJX return | factor (mean ± std) | '
+           'paper |', '|---|---:|---:|---:|---:|---:|']
+  out = []
+  for robot in robots:
+    for n in sizes:
+      rs = cells.get((robot, n))
+      paper = PAPER.get(robot, {}).get(n)
+      if not rs:
+        continue
+      f = [r['factor'] for r in rs if r['factor'] is not None]
+      ret = [r['mjx_return'] for r in rs]
+      bound = any(r['reached'] is False for r in rs)
+      cell = {'robot': robot, 'tuples': n, 'seeds': len(rs),
+              'return_mean': float(np.mean(ret)),
+              'factor_mean': float(np.mean(f)) if f else None,
+              'factor_std': float(np.std(f)) if f else None,
+              'lower_bound': bound, 'paper': paper}
+      out.append(cell)
+      fs = ('n/a (no baseline)' if not f else
+            f'{">" if bound else ""}{cell["factor_mean"]:.3g} ± '
+            f'{cell["factor_std"]:.2g}')
+      warn = ' (<3 seeds)' if len(rs) < 3 else ''
+      lines.append(f'| {robot} | {n:,} | {len(rs)}{warn} | '
+                   f'{cell["return_mean"]:.4g} | {fs} | '
+                   f'{paper if paper is not None else "-"} |')
+  return '\n'.join(lines), out
+
+
+def plot(models: list[dict], baselines: list[dict], path: str) -> str:
+  import matplotlib
+  matplotlib.use('Agg')
+  import matplotlib.pyplot as plt
+  robots = sorted({b['robot'] for b in baselines} | {m['robot'] for m in models})
+  fig, axes = plt.subplots(1, max(len(robots), 1),
+                           figsize=(5 * max(len(robots), 1), 4), squeeze=False)
+  for ax, robot in zip(axes[0], robots):
+    for b in baselines:
+      if b['robot'] == robot:
+        c = b['curve']
+        ax.plot(c['steps'], [np.nan if v is None else v for v in c['return']],
+                color='0.6', lw=1)
+    bs = [b for b in baselines if b['robot'] == robot]
+    if bs:
+      s, r = mean_curve(bs)
+      ax.plot(s, r, color='k', lw=2, label=f'real-env PPO ({len(bs)} seeds)')
+    for i, n in enumerate(sorted({m['tuples'] for m in models
+                                  if m['robot'] == robot})):
+      rets = [m['mjx_return'] for m in models
+              if m['robot'] == robot and m['tuples'] == n]
+      ax.axhline(np.mean(rets), color=f'C{i}', ls='--',
+                 label=f'self-model, {n:,} tuples ({len(rets)} seeds)')
+    ax.set_title(robot)
+    ax.set_xlabel('real env steps')
+    ax.set_ylabel('MJX return')
+    ax.legend(fontsize=7)
+  fig.tight_layout()
+  os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+  fig.savefig(path, dpi=100)
+  plt.close(fig)
+  return path
+
+
+def main(argv=None) -> dict[str, Any]:
+  p = argparse.ArgumentParser(description=__doc__,
+                              formatter_class=argparse.RawTextHelpFormatter)
+  p.add_argument('paths', nargs='+', help='JSON files or folders of them')
+  p.add_argument('--out', default=None, help='markdown table file')
+  p.add_argument('--json', default=None, help='rows and cells as JSON')
+  p.add_argument('--plot', default=None, help='PNG of the baseline curves')
+  args = p.parse_args(argv)
+  models, baselines = load(args.paths)
+  rows = factors(models, baselines)
+  text, cells = table(rows)
+  print(text)
+  result = {'rows': rows, 'cells': cells, 'table': text,
+            'num_models': len(models), 'num_baselines': len(baselines)}
+  if args.out:
+    with open(args.out, 'w') as f:
+      f.write(text + '\n')
+  if args.plot:
+    result['plot'] = plot(models, baselines, args.plot)
+  if args.json:
+    with open(args.json, 'w') as f:
+      json.dump(result, f, indent=1)
+  return result
+
+
+if __name__ == '__main__':
+  main()

@@ -13,16 +13,16 @@ import sys
 os.environ.setdefault('JAX_PLATFORMS', 'cpu')
 os.environ.setdefault('TF_CPP_MIN_LOG_LEVEL', '2')
 
+os.environ.setdefault(
+    'ZSL_JAX_CACHE',
+    os.path.join(os.path.expanduser('~'), '.cache', 'zsl_jax_test_xla'))
+
 import jax  # noqa: E402
 import numpy as np  # noqa: E402
 
-jax.config.update(
-    'jax_compilation_cache_dir',
-    os.environ.get('ZSL_TEST_JAX_CACHE',
-                   os.path.join(os.path.expanduser('~'), '.cache',
-                                'zsl_jax_test_xla')))
-jax.config.update('jax_persistent_cache_min_compile_time_secs', 0.5)
-jax.config.update('jax_persistent_cache_min_entry_size_bytes', 0)
+from zsl_jax.policy.train import enable_compilation_cache  # noqa: E402
+
+enable_compilation_cache(os.environ['ZSL_JAX_CACHE'])  # as tests/conftest.py
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 

@@ -24,6 +24,8 @@ jax starts) fakes 4 devices, which is how the tests run this code.
 
 from __future__ import annotations
 
+import warnings
+
 from typing import Any, Sequence
 
 import jax
@@ -108,6 +110,13 @@ def mesh_for(size: int, devices: Sequence[jax.Device] | None = None
   device count (the caller then runs on one device, as before).
   """
   devices = list(jax.local_devices() if devices is None else devices)
-  if len(devices) < 2 or size % len(devices):
+  if len(devices) < 2:
+    return None
+  if size % len(devices):
+    # Not an error (the result is the same), but the other devices idle.
+    warnings.warn(f'a batch of {size} does not divide by the '
+                  f'{len(devices)} local devices, so it runs on one of them; '
+                  f'use a multiple of {len(devices)} to use them all',
+                  stacklevel=2)
     return None
   return data_mesh(devices)

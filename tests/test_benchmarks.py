@@ -1,0 +1,148 @@
+"""benchmarks/ppo_speed.py, data_efficiency.py and summarize.py end to end.
+
+Tiny sizes on hopper throughout, with the same PPO preset, env counts and
+episode lengths in every script, so the MJX programs (collect, PPO on the
+real env, the MJX evaluation) are compiled once and then come from jax's
+persistent cache (conftest.py).
+"""
+
+from __future__ import annotations
+
+import importlib.util
+import json
+import math
+import os
+import pathlib
+
+import pytest
+
+BENCH = pathlib.Path(__file__).resolve().parents[1] / 'benchmarks'
+
+
+def _load(name: str):
+  spec = importlib.util.spec_from_file_location(f'bench_{name}',
+                                                BENCH / f'{name}.py')
+  mod = importlib.util.module_from_spec(spec)
+  spec.loader.exec_module(mod)
+  return mod
+
+
+@pytest.fixture(scope='module')
+def mods():
+  return {n: _load(n) for n in ('data_efficiency', 'ppo_speed', 'summarize')}
+
+
+@pytest.fixture(scope='module')
+def out_dir(tmp_path_factory):
+  return tmp_path_factory.mktemp('data_efficiency')
+
+
+def _finite(*xs) -> bool:
+  return all(isinstance(x, (int, float)) and math.isfinite(x) for x in xs)
+
+
+def test_ppo_speed_tiny(mods, tmp_path):
+  out = tmp_path / 'speed.json'
+  result = mods['ppo_speed'].main(['--tiny', '--out', str(out)])
+  assert json.loads(out.read_text()) == json.loads(json.dumps(result))
+  (row,) = result['rows']
+  assert row['num_envs'] == 8 and 'stand-in' in row['model_desc']
+  for name in ('real', 'model', 'zero'):
+    t = row[name]
+    assert t['steps'] >= 480
+    assert _finite(t['sps_train'], t['sps_wall'], t['compile_s'],
+                   t['wall_to_n_s'])
+    assert t['sps_train'] >= t['sps_wall'] > 0
+  for k in ('model_over_real', 'model_over_zero', 'real_over_zero'):
+    assert _finite(row[k]) and row[k] > 0
+
+
+def test_data_efficiency_model_and_resume(mods, out_dir, capsys):
+  de = mods['data_efficiency']
+  argv = ['--tiny', '--seed', '0', '--out-dir', str(out_dir)]
+  result = de.main(argv)
+  path = out_dir / 'model_hopper_walk_n2000_s0.json'
+  assert path.exists() and result['path'] == str(path)
+  written = json.loads(path.read_text())
+  assert written['kind'] == 'model' and written['tuples'] == 2000
+  assert written['real_tuples'] == written['train_tuples'] + \
+      written['val_tuples'] >= 2000
+  assert _finite(written['mjx_return'], written['random_return'],
+                 written['model_predicted_return'], written['fit_s'])
+  assert written['model_steps'] > 0
+  capsys.readouterr()
+  # The same configuration again: the existing file is kept.
+  mtime = path.stat().st_mtime_ns
+  again = de.main(argv)
+  assert again['skipped'] and path.stat().st_mtime_ns == mtime
+  assert 'skipped' in capsys.readouterr().err
+
+
+def test_data_efficiency_baseline(mods, out_dir):
+  result = mods['data_efficiency'].main(
+      ['--tiny', '--baseline', '--out-dir', str(out_dir)])
+  path = out_dir / 'baseline_hopper_walk_s0.json'
+  written = json.loads(path.read_text())
+  c = written['curve']
+  assert written['kind'] == 'baseline' and written['real_steps'] >= 480
+  assert len(c['steps']) == len(c['return']) >= 3 and c['steps'][0] == 0
+  assert all(_finite(r) for r in c['return'])
+  assert result['real_steps'] == written['real_steps']
+
+
+def test_summarize_on_the_runs(mods, out_dir, tmp_path):
+  res = mods['summarize'].main([str(out_dir), '--plot',
+                                str(tmp_path / 'p.png'),
+                                '--out', str(tmp_path / 't.md')])
+  assert res['num_models'] == 1 and res['num_baselines'] == 1
+  (row,) = res['rows']
+  assert _finite(row['factor']) and row['factor'] >= 0
+  assert (tmp_path / 'p.png').stat().st_size > 1000
+  assert '| hopper | 2,000 |' in (tmp_path / 't.md').read_text()
+
+
+def _model(robot, tuples, seed, ret, real):
+  return {'kind': 'model', 'robot': robot, 'task': 'walk', 'tuples': tuples,
+          'seed': seed, 'mjx_return': ret, 'real_tuples': real}
+
+
+def test_summarize_known_answer(mods, tmp_path):
+  s = mods['summarize']
+  base = {'kind': 'baseline', 'robot': 'ant', 'task': 'walk', 'seed': 0,
+          'curve': {'steps': [0, 1000, 2000, 3000],
+                    'return': [0.0, 10.0, 5.0, 30.0]}}
+  (tmp_path / 'b.json').write_text(json.dumps(base))
+  # Running max [0, 10, 10, 30]: 15 is reached a quarter of the way from
+  # 2,000 to 3,000 steps.
+  runs = [_model('ant', 1000, 0, 15.0, 100),   # 2,250 steps
+          _model('ant', 1000, 1, 5.0, 100),    # 500 steps
+          _model('ant', 1000, 2, 10.0, 100),   # 1,000 steps
+          _model('ant', 10000, 0, 99.0, 1000)]  # never: > 3,000 steps
+  for i, r in enumerate(runs):
+    (tmp_path / f'm{i}.json').write_text(json.dumps(r))
+  (tmp_path / 'other.json').write_text('[1, 2]')  # not ours: ignored
+  res = s.main([str(tmp_path)])
+  got = {(r['tuples'], r['seed']): r for r in res['rows']}
+  assert got[(1000, 0)]['factor'] == pytest.approx(22.5)
+  assert got[(1000, 1)]['factor'] == pytest.approx(5.0)
+  assert got[(1000, 2)]['factor'] == pytest.approx(10.0)
+  assert got[(10000, 0)]['reached'] is False
+  assert got[(10000, 0)]['factor'] == pytest.approx(3.0)
+  cells = {c['tuples']: c for c in res['cells']}
+  assert cells[1000]['factor_mean'] == pytest.approx(12.5)
+  assert cells[1000]['paper'] == 212.0 and cells[1000]['seeds'] == 3
+  assert cells[10000]['lower_bound']
+  assert '| ant | 1,000 | 3 |' in res['table'] and '>3 ±' in res['table']
+
+
+@pytest.mark.skipif(not os.environ.get('ZSL_SLOW_TESTS'),
+                    reason='~1.5 min more on 2 CPU cores: collect, fit and '
+                    'both PPO runs again; set ZSL_SLOW_TESTS=1')
+def test_ppo_speed_pipeline_tiny(mods, tmp_path):
+  result = mods['ppo_speed'].main(['--tiny', '--pipeline',
+                                   '--out', str(tmp_path / 'pipe.json')])
+  m, q = result['pipeline']['model_pipeline'], result['pipeline']['real_ppo']
+  assert m['real_steps'] >= 2000 and q['real_steps'] >= 0
+  assert _finite(m['wall_s'], m['mjx_return'], q['wall_s'])
+  assert isinstance(q['reached'], bool)
+  assert q['real_steps'] <= q['max_real_steps']

@@ -31,6 +31,7 @@ same as the model-trained PPO, so the two optimise the same objective.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import math
 import os
@@ -64,7 +65,7 @@ def tiny_fit_config(seed: int):
 def data_layout(tuples: int) -> tuple[int, int, int]:
   """(train rows, validation rows, steps per row) for ``tuples`` train tuples.
 
-  Rows of up to 1,000 steps (the robot's episode length), at least 10 rows
+  Rows of up to 1,000 steps (random episodes end far sooner), at least 10 rows
   so random resets cover the start distribution; validation is 1 row in 20,
   at least one: 1,000 -> 10 + 1 rows of 100 steps, 10,000 -> 10 + 1 rows of
   1,000, 100,000 -> 100 + 5 rows of 1,000 (the paper's 105,000).
@@ -89,8 +90,8 @@ def pick_seq_len(train, val, longest: int) -> int:
   raise ValueError('the data holds no 5-step window inside one episode')
 
 
-def fit_model(robot: str, tuples: int, seed: int, tiny: bool,
-              rows: int | None = None) -> tuple[Any, dict[str, Any]]:
+def fit_model(robot: str, tuples: int, seed: int, tiny: bool
+              ) -> tuple[Any, dict[str, Any]]:
   """Collects random data and fits a self-model.
 
   Returns:
@@ -103,8 +104,6 @@ def fit_model(robot: str, tuples: int, seed: int, tiny: bool,
     steps = tuples // TINY['rows']
   else:
     train_rows, val_rows, steps = data_layout(tuples)
-  if rows is not None:
-    train_rows, val_rows = rows - 1, 1
   t0 = time.perf_counter()
   ds = data_lib.collect(robot, (train_rows + val_rows) * steps,
                         num_envs=train_rows + val_rows, seed=seed)
@@ -117,7 +116,6 @@ def fit_model(robot: str, tuples: int, seed: int, tiny: bool,
   else:
     model_cfg = SelfModelConfig()
     fit_cfg = FitConfig(seed=seed)
-  import dataclasses
   fit_cfg = dataclasses.replace(
       fit_cfg, seq_len=pick_seq_len(train, val, fit_cfg.seq_len))
   t0 = time.perf_counter()

@@ -143,7 +143,7 @@ def speed_config(robot: str, num_envs: int, args):
       args.steps, (args.num_evals - 1) * c.steps_per_epoch()))
 
 
-def bench_speed(args) -> list[dict[str, Any]]:
+def bench_speed(args, save=lambda rows: None) -> list[dict[str, Any]]:
   from zsl_jax import envs
   from zsl_jax.policy.model_env import ModelEnv
   from zsl_jax.selfmodel import SelfModel
@@ -171,6 +171,7 @@ def bench_speed(args) -> list[dict[str, Any]]:
       if a in row and b in row:
         row[f'{a}_over_{b}'] = row[a]['sps_train'] / row[b]['sps_train']
     rows.append(row)
+    save(rows)  # a run cut short by a time limit keeps the sizes done
   return rows
 
 
@@ -275,7 +276,11 @@ def main(argv=None) -> dict[str, Any]:
           f' | {q["real_steps"]:,} | {q["wall_s"]:.1f} | '
           f'{q["mjx_return"] if q["mjx_return"] is not None else float("nan"):.4g} |')
   else:
-    result['rows'] = rows = bench_speed(args)
+    def save(rows):
+      if args.out:
+        de.write_json(args.out, dict(result, rows=rows))
+
+    result['rows'] = rows = bench_speed(args, save)
     print(f'\nPPO env steps/s on {result["device"]}, {args.robot}/'
           f'{args.task}; model: {rows[0]["model_desc"] if rows else ""}')
     print('| envs | env | compile s | steps/s (train) | steps/s (wall) | '

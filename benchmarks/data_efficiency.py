@@ -289,8 +289,20 @@ def parse(argv=None) -> argparse.Namespace:
   return args
 
 
+def use_compilation_cache() -> None:
+  """jax's persistent cache, unless the caller (e.g. the tests) set one.
+
+  A sweep of configurations compiles the same collect, evaluation and
+  real-env PPO programs again in every process; the cache keeps them.
+  """
+  if not jax.config.jax_compilation_cache_dir:
+    from zsl_jax.policy.train import enable_compilation_cache
+    enable_compilation_cache()
+
+
 def main(argv=None) -> dict[str, Any]:
   args = parse(argv)
+  use_compilation_cache()
   kind = 'baseline' if args.baseline else 'model'
   path = out_path(args.out_dir, kind, args.robot, args.task, args.seed,
                   args.tuples)

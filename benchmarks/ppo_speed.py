@@ -258,6 +258,7 @@ def parse(argv=None) -> argparse.Namespace:
 
 def main(argv=None) -> dict[str, Any]:
   args = parse(argv)
+  de.use_compilation_cache()
   from zsl_jax import data as data_lib
   result: dict[str, Any] = {
       'robot': args.robot, 'task': args.task, 'tiny': bool(args.tiny),

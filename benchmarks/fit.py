@@ -54,6 +54,15 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--seq-len', type=int, default=None)
   p.add_argument('--windows-per-epoch', type=int, default=None)
   p.add_argument('--patience', type=int, default=None)
+  p.add_argument('--lr', type=float, default=None, help='learning rate')
+  p.add_argument('--lr-schedule', choices=('constant', 'cosine'),
+                 default=None)
+  p.add_argument('--weight-decay', type=float, default=None)
+  p.add_argument('--grad-clip', type=float, default=None)
+  p.add_argument('--decoder', default=None,
+                 help='decoder widths, comma separated (default: --hidden)')
+  p.add_argument('--target', choices=('delta', 'state'), default=None)
+  p.add_argument('--label', default=None, help='a name for this setting')
   p.add_argument('--seed', type=int, default=0)
   p.add_argument('--tiny', action='store_true',
                  help='tiny sizes for a CPU smoke run')
@@ -69,7 +78,7 @@ def parse(argv=None) -> argparse.Namespace:
 
 def bench_one(robot: str | None, args) -> dict[str, Any]:
   from zsl_jax import data as data_lib
-  from zsl_jax.selfmodel import FitConfig, SelfModelConfig, fit
+  from zsl_jax.selfmodel import fit
   t0 = time.perf_counter()
   if args.data:
     ds = data_lib.load(args.data)
@@ -79,15 +88,10 @@ def bench_one(robot: str | None, args) -> dict[str, Any]:
                           seed=args.seed)
     collect_s = time.perf_counter() - t0
   train, val = ds.split(val_fraction=0.05, seed=args.seed)
-  model_kw = {'hidden_size': args.hidden} if args.hidden else {}
-  if args.hidden:
-    model_kw['decoder_layers'] = (args.hidden,)
-  fit_kw = {k: v for k, v in (
-      ('max_epochs', args.epochs), ('batch_size', args.batch_size),
-      ('seq_len', args.seq_len), ('windows_per_epoch',
-                                  args.windows_per_epoch),
-      ('patience', args.patience), ('seed', args.seed)) if v is not None}
-  fit_config = FitConfig(**fit_kw)
+  from zsl_jax.selfmodel.cli import configs_from_args
+  if args.hidden and not args.decoder:
+    args.decoder = str(args.hidden)
+  model_config, fit_config = configs_from_args(args)
   if fit_config.seq_len > val.steps_per_env:
     raise ValueError(f'rows of {val.steps_per_env} steps are shorter than '
                      f'seq_len {fit_config.seq_len}; pass --seq-len')
@@ -98,7 +102,7 @@ def bench_one(robot: str | None, args) -> dict[str, Any]:
           f'{m["val_seq"]:.4g} ({m["seconds"]:.2f} s, '
           f'{m["windows_per_s"]:.0f} windows/s)', flush=True)
 
-  model, history = fit(train, val, SelfModelConfig(**model_kw), fit_config,
+  model, history = fit(train, val, model_config, fit_config,
                        progress_fn=log if args.verbose else None)
   fit_s = time.perf_counter() - t0
   report = model.evaluate(val, train=train)
@@ -121,7 +125,11 @@ def bench_one(robot: str | None, args) -> dict[str, Any]:
                                                   'linear')},
       'horizons': report['horizons'], 'notes': report['notes'],
       'model_config': model.config.to_dict(),
-      'fit_config': fit_config.to_dict(),
+      'fit_config': fit_config.to_dict(), 'label': args.label,
+      # Per-epoch curves: train vs validation L_seq tells under- from
+      # over-fitting.
+      'history': {k: history[k] for k in (
+          'train_seq', 'val_seq', 'train_single', 'val_single', 'seconds')},
   }
 
 

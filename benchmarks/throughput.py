@@ -83,11 +83,19 @@ def main(argv=None) -> dict:
   p.add_argument('--collect-batch-sizes', default='4096',
                  help='batch sizes at which collection is timed too ("" for '
                  'none); each costs one more compile')
+  p.add_argument('--fast-solver', default='',
+                 help='robots (comma separated) also timed with brax\'s fast '
+                 'Newton settings (envs.robots.FAST_NEWTON, the default of '
+                 'ant and humanoid), as the column "fast"')
+  p.add_argument('--fast-batch-sizes', default='4096,16384',
+                 help='batch sizes of the --fast-solver column')
   p.add_argument('--out', default=None, help='JSON output file')
   args = p.parse_args(argv)
   robots = [r for r in args.robots.split(',') if r]
   sizes = [int(b) for b in args.batch_sizes.split(',') if b]
   collect_sizes = {int(b) for b in args.collect_batch_sizes.split(',') if b}
+  fast_robots = [r for r in args.fast_solver.split(',') if r]
+  fast_sizes = {int(b) for b in args.fast_batch_sizes.split(',') if b}
   from brax import envs as brax_envs
 
   result = {'device': str(jax.devices()[0].device_kind),
@@ -102,6 +110,8 @@ def main(argv=None) -> dict:
       os.replace(args.out + '.tmp', args.out)
 
   ours = {r: envs.make(r) for r in robots}
+  fast = {r: envs.RobotEnv(envs.get_robot(r).replace(
+      mjx_options=envs.robots.FAST_NEWTON)) for r in fast_robots}
   theirs = {r: None if args.no_brax else brax_envs.get_environment(
       BRAX_NAMES[r], backend='mjx') for r in robots}
   # Batch sizes outermost, in the order given: a run cut short by a time
@@ -113,6 +123,9 @@ def main(argv=None) -> dict:
       if theirs[robot] is not None:
         variants.append(
             ('brax', lambda: stepper(theirs[robot], batch, args.steps)))
+      if robot in fast and batch in fast_sizes:
+        variants.append(
+            ('fast', lambda: stepper(fast[robot], batch, args.steps)))
       if batch in collect_sizes:
         variants.append(
             ('collect', lambda: collector(ours[robot], batch, args.steps)))
@@ -124,6 +137,8 @@ def main(argv=None) -> dict:
         row['ours_over_brax'] = row['ours_sps'] / row['brax_sps']
       if robot in PYBULLET_SPS:
         row['ours_over_pybullet'] = row['ours_sps'] / PYBULLET_SPS[robot]
+        if 'fast_sps' in row:
+          row['fast_over_pybullet'] = row['fast_sps'] / PYBULLET_SPS[robot]
       result['rows'].append(row)
       save()
       print(json.dumps(row), file=sys.stderr, flush=True)
@@ -131,12 +146,13 @@ def main(argv=None) -> dict:
   print(f'\nrandom steps/s on {result["device"]} ({args.steps} steps per '
         'jitted scan)')
   print(f'{"robot":<12}{"batch":>7}{"ours":>12}{"brax":>12}{"ratio":>7}'
-        f'{"collect":>12}{"compile s":>10}')
+        f'{"collect":>12}{"fast":>12}{"compile s":>10}')
   for r in result['rows']:
     print(f'{r["robot"]:<12}{r["batch"]:>7}{r["ours_sps"]:>12,.0f}'
           f'{r.get("brax_sps", float("nan")):>12,.0f}'
           f'{r.get("ours_over_brax", float("nan")):>7.2f}'
           f'{r.get("collect_sps", float("nan")):>12,.0f}'
+          f'{r.get("fast_sps", float("nan")):>12,.0f}'
           f'{r["ours_compile_s"]:>10.1f}')
   return result
 

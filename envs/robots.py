@@ -76,7 +76,7 @@ class RobotConfig:
 # brax's MJX settings for its heavier robots (see brax/envs/ant.py, humanoid.py).
 # The values are MuJoCo enums spelled as ints so this module needs no mujoco
 # import: mjSOL_NEWTON = 2, mjDSBL_EULERDAMP = 1 << 15.
-_FAST_NEWTON = (('solver', 2), ('disableflags', 1 << 15), ('iterations', 1),
+FAST_NEWTON = (('solver', 2), ('disableflags', 1 << 15), ('iterations', 1),
                 ('ls_iterations', 4))
 
 ROBOTS: dict[str, RobotConfig] = {
@@ -104,12 +104,12 @@ ROBOTS: dict[str, RobotConfig] = {
         # upper bound is left to the jump task.
         episode_length=200, healthy_z=(0.2, INF), healthy_pitch=(-INF, INF),
         standing_height=0.75, jump_height=0.3, reset_noise=0.1,
-        reset_velocity_noise='normal', mjx_options=_FAST_NEWTON),
+        reset_velocity_noise='normal', mjx_options=FAST_NEWTON),
     'humanoid': RobotConfig(
         name='humanoid', xml='humanoid.xml', planar=False, n_frames=5,
         episode_length=300, healthy_z=(1.0, 2.0), healthy_pitch=(-INF, INF),
         standing_height=1.4, jump_height=0.3, reset_noise=1e-2,
-        mjx_options=_FAST_NEWTON),
+        mjx_options=FAST_NEWTON),
 }
 
 

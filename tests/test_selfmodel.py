@@ -370,3 +370,25 @@ def test_evaluate_horizon_no_window_reaches(model):
   assert report['model']['mse']['1'] is not None
   assert any('no window' in n for n in report['notes'])
   assert any('evaluated data itself' in n for n in report['notes'])
+
+
+@pytest.mark.parametrize('weight_decay', [0.0, 1e-2])
+def test_cosine_schedule_ends_at_final_fraction(weight_decay):
+  import optax
+  from zsl_jax.selfmodel.training import make_optimizer
+  cfg = FitConfig(learning_rate=1e-2, lr_schedule='cosine', max_epochs=3,
+                  batch_size=4, windows_per_epoch=8, lr_final_fraction=0.1,
+                  weight_decay=weight_decay)
+  opt = make_optimizer(cfg)
+  params = {'w': jnp.zeros(())}
+  state = opt.init(params)
+  sizes = []
+  # A constant gradient: Adam's step is then the learning rate itself.
+  for _ in range(cfg.max_epochs * cfg.num_batches + 1):
+    upd, state = opt.update({'w': jnp.ones(())}, state, params)
+    sizes.append(float(-upd['w']))
+  assert sizes[0] == pytest.approx(1e-2, rel=1e-3)
+  assert sizes[-1] == pytest.approx(1e-3, rel=1e-2, abs=1e-5)
+  assert all(a >= b - 1e-9 for a, b in zip(sizes, sizes[1:]))
+  with pytest.raises(ValueError, match='lr_schedule'):
+    FitConfig(lr_schedule='linear')

@@ -20,6 +20,7 @@ _FIT_OPTIONS = {
     'epochs': 'max_epochs', 'batch_size': 'batch_size', 'seq_len': 'seq_len',
     'seed': 'seed', 'lr': 'learning_rate', 'patience': 'patience',
     'windows_per_epoch': 'windows_per_epoch', 'grad_clip': 'grad_clip',
+    'lr_schedule': 'lr_schedule', 'weight_decay': 'weight_decay',
 }
 _MODEL_OPTIONS = {'hidden': 'hidden_size'}
 
@@ -37,6 +38,10 @@ def register(subparsers) -> None:
                  help='open-loop window n of the sequence loss')
   p.add_argument('--seed', type=int, default=None)
   p.add_argument('--lr', type=float, default=None, help='learning rate')
+  p.add_argument('--lr-schedule', choices=('constant', 'cosine'),
+                 default=None, help='learning-rate schedule over the epochs')
+  p.add_argument('--weight-decay', type=float, default=None,
+                 help='AdamW weight decay (0: Adam)')
   p.add_argument('--patience', type=int, default=None)
   p.add_argument('--windows-per-epoch', type=int, default=None)
   p.add_argument('--grad-clip', type=float, default=None)

@@ -31,6 +31,7 @@ from zsl_jax.selfmodel.model import SelfModel, SelfModelConfig, init_params
 from zsl_jax.selfmodel.normalizer import Normalizer
 
 _METRICS = ('loss', 'recon', 'single', 'seq')
+_SCHEDULES = ('constant', 'cosine')
 
 
 @dataclasses.dataclass(frozen=True)
@@ -40,7 +41,12 @@ class FitConfig:
   Attributes:
     seq_len: n, open-loop window of L_seq (the paper: 100).
     batch_size: windows per minibatch.
-    learning_rate: Adam step size.
+    learning_rate: Adam step size (the peak, with a schedule).
+    lr_schedule: 'constant', or 'cosine': the step size decays along a
+      cosine from ``learning_rate`` to ``lr_final_fraction`` of it over
+      ``max_epochs`` epochs.
+    lr_final_fraction: the cosine schedule's last step size, relative.
+    weight_decay: decoupled weight decay (AdamW) per step; 0 is plain Adam.
     max_epochs: at most this many epochs.
     patience: stop after this many epochs without a validation improvement.
     min_delta: relative improvement that counts (``val < best * (1 - d)``).
@@ -58,6 +64,9 @@ class FitConfig:
   seq_len: int = 100
   batch_size: int = 256
   learning_rate: float = 1e-3
+  lr_schedule: str = 'constant'
+  lr_final_fraction: float = 0.01
+  weight_decay: float = 0.0
   max_epochs: int = 200
   patience: int = 10
   min_delta: float = 1e-3
@@ -79,6 +88,14 @@ class FitConfig:
     if not self.learning_rate > 0:
       raise ValueError(f'learning_rate must be positive, got '
                        f'{self.learning_rate}')
+    if self.lr_schedule not in _SCHEDULES:
+      raise ValueError(f'lr_schedule must be one of {_SCHEDULES}, got '
+                       f'{self.lr_schedule!r}')
+    if not 0 < self.lr_final_fraction <= 1:
+      raise ValueError('lr_final_fraction must be in (0, 1], got '
+                       f'{self.lr_final_fraction}')
+    if self.weight_decay < 0:
+      raise ValueError(f'weight_decay must be >= 0, got {self.weight_decay}')
     if self.monitor not in _METRICS:
       raise ValueError(f'monitor must be one of {_METRICS}, got '
                        f'{self.monitor!r}')
@@ -99,12 +116,22 @@ class FitConfig:
 # Fields that may change when a fit resumes: they do not change what the
 # epochs already run computed (a lower learning rate or tighter clip is the
 # way on after a divergence). Resuming with the same settings is bit exact.
+# (With the cosine schedule, a new max_epochs stretches the rest of it.)
 _RESUMABLE = ('max_epochs', 'patience', 'learning_rate', 'grad_clip')
 
 
 def make_optimizer(fit_config: FitConfig) -> optax.GradientTransformation:
-  return optax.chain(optax.clip_by_global_norm(fit_config.grad_clip),
-                     optax.adam(fit_config.learning_rate))
+  """Global-norm clipping, then Adam (AdamW with weight decay)."""
+  lr = fit_config.learning_rate
+  if fit_config.lr_schedule == 'cosine':
+    lr = optax.cosine_decay_schedule(
+        lr, fit_config.max_epochs * fit_config.num_batches,
+        alpha=fit_config.lr_final_fraction)
+  if fit_config.weight_decay:
+    opt = optax.adamw(lr, weight_decay=fit_config.weight_decay)
+  else:
+    opt = optax.adam(lr)
+  return optax.chain(optax.clip_by_global_norm(fit_config.grad_clip), opt)
 
 
 def initial_state(config: SelfModelConfig, fit_config: FitConfig,
@@ -160,15 +187,21 @@ def make_epoch_fn(config: SelfModelConfig, fit_config: FitConfig):
   # (params replicated, each minibatch's windows split over 'data', XLA
   # averages the gradients); otherwise one device, as before.
   mesh = sharding_lib.mesh_for(fit_config.batch_size)
+  # Only what the optimiser reads keys the cache (with seq_len and batch).
+  opt_fields = {k: getattr(fit_config, k) for k in _OPT_FIELDS}
   return _epoch_fn(config, fit_config.seq_len, fit_config.batch_size,
-                   fit_config.num_batches, fit_config.learning_rate,
-                   fit_config.grad_clip, mesh)
+                   fit_config.num_batches, tuple(sorted(opt_fields.items())),
+                   mesh)
+
+
+_OPT_FIELDS = ('learning_rate', 'grad_clip', 'lr_schedule',
+               'lr_final_fraction', 'weight_decay', 'max_epochs',
+               'windows_per_epoch', 'batch_size')
 
 
 @functools.lru_cache(maxsize=16)
-def _epoch_fn(config, n, b, num_batches, learning_rate, grad_clip, mesh=None):
-  opt = make_optimizer(FitConfig(learning_rate=learning_rate,
-                                 grad_clip=grad_clip))
+def _epoch_fn(config, n, b, num_batches, opt_fields, mesh=None):
+  opt = make_optimizer(FitConfig(**dict(opt_fields)))
 
   def loss_fn(params, batch, normalizer):
     return selfmodel_loss(params, batch, config=config, normalizer=normalizer)

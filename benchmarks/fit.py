@@ -98,8 +98,9 @@ def bench_one(robot: str | None, args) -> dict[str, Any]:
   t0 = time.perf_counter()
 
   def log(epoch, m):
-    print(f'epoch {epoch}: loss {m["train_loss"]:.4g} val_seq '
-          f'{m["val_seq"]:.4g} ({m["seconds"]:.2f} s, '
+    print(f'epoch {epoch}: loss {m["train_loss"]:.4g} train_seq '
+          f'{m["train_seq"]:.4g} val_seq {m["val_seq"]:.4g} val_single '
+          f'{m.get("val_single", float("nan")):.4g} ({m["seconds"]:.2f} s, '
           f'{m["windows_per_s"]:.0f} windows/s)', flush=True)
 
   model, history = fit(train, val, model_config, fit_config,

@@ -8,6 +8,12 @@ the same stepping plus auto-reset and recording), the rate ``zsl collect``
 runs at. Compile time is reported apart; rates are the best of ``--repeats``
 timed calls after one warm-up.
 
+Our robots all step with brax's fast Newton settings
+(``envs.robots.FAST_NEWTON``); brax's own planar envs keep the XML's solver.
+So that the comparison with brax stays like for like, the column ``xml``
+times our env with the XML's solver too (``--xml-solver``, by default the
+robots whose settings differ from brax's), with the ratio ``xml / brax``.
+
   python benchmarks/throughput.py --out throughput.json
   python benchmarks/throughput.py --robots hopper --batch-sizes 1,64 --steps 10
 """
@@ -83,19 +89,20 @@ def main(argv=None) -> dict:
   p.add_argument('--collect-batch-sizes', default='4096',
                  help='batch sizes at which collection is timed too ("" for '
                  'none); each costs one more compile')
-  p.add_argument('--fast-solver', default='',
-                 help='robots (comma separated) also timed with brax\'s fast '
-                 'Newton settings (envs.robots.FAST_NEWTON, the default of '
-                 'ant and humanoid), as the column "fast"')
-  p.add_argument('--fast-batch-sizes', default='4096,16384',
-                 help='batch sizes of the --fast-solver column')
+  p.add_argument('--xml-solver', default='hopper,halfcheetah,walker2d',
+                 help='robots (comma separated) also timed with the XML\'s '
+                 'solver settings, brax\'s for its planar envs, as the column '
+                 '"xml" ("" for none)')
+  p.add_argument('--xml-batch-sizes', default=None,
+                 help='batch sizes of the "xml" column (default: all)')
   p.add_argument('--out', default=None, help='JSON output file')
   args = p.parse_args(argv)
   robots = [r for r in args.robots.split(',') if r]
   sizes = [int(b) for b in args.batch_sizes.split(',') if b]
   collect_sizes = {int(b) for b in args.collect_batch_sizes.split(',') if b}
-  fast_robots = [r for r in args.fast_solver.split(',') if r]
-  fast_sizes = {int(b) for b in args.fast_batch_sizes.split(',') if b}
+  xml_robots = [r for r in args.xml_solver.split(',') if r in robots]
+  xml_sizes = (set(sizes) if args.xml_batch_sizes is None else
+               {int(b) for b in args.xml_batch_sizes.split(',') if b})
   from brax import envs as brax_envs
 
   result = {'device': str(jax.devices()[0].device_kind),
@@ -110,8 +117,8 @@ def main(argv=None) -> dict:
       os.replace(args.out + '.tmp', args.out)
 
   ours = {r: envs.make(r) for r in robots}
-  fast = {r: envs.RobotEnv(envs.get_robot(r).replace(
-      mjx_options=envs.robots.FAST_NEWTON)) for r in fast_robots}
+  xml = {r: envs.RobotEnv(envs.get_robot(r).replace(
+      mjx_options=envs.robots.XML_SOLVER)) for r in xml_robots}
   theirs = {r: None if args.no_brax else brax_envs.get_environment(
       BRAX_NAMES[r], backend='mjx') for r in robots}
   # Batch sizes outermost, in the order given: a run cut short by a time
@@ -123,9 +130,9 @@ def main(argv=None) -> dict:
       if theirs[robot] is not None:
         variants.append(
             ('brax', lambda: stepper(theirs[robot], batch, args.steps)))
-      if robot in fast and batch in fast_sizes:
+      if robot in xml and batch in xml_sizes:
         variants.append(
-            ('fast', lambda: stepper(fast[robot], batch, args.steps)))
+            ('xml', lambda: stepper(xml[robot], batch, args.steps)))
       if batch in collect_sizes:
         variants.append(
             ('collect', lambda: collector(ours[robot], batch, args.steps)))
@@ -137,8 +144,8 @@ def main(argv=None) -> dict:
         row['ours_over_brax'] = row['ours_sps'] / row['brax_sps']
       if robot in PYBULLET_SPS:
         row['ours_over_pybullet'] = row['ours_sps'] / PYBULLET_SPS[robot]
-        if 'fast_sps' in row:
-          row['fast_over_pybullet'] = row['fast_sps'] / PYBULLET_SPS[robot]
+      if 'xml_sps' in row and 'brax_sps' in row:
+        row['xml_over_brax'] = row['xml_sps'] / row['brax_sps']
       result['rows'].append(row)
       save()
       print(json.dumps(row), file=sys.stderr, flush=True)
@@ -146,13 +153,14 @@ def main(argv=None) -> dict:
   print(f'\nrandom steps/s on {result["device"]} ({args.steps} steps per '
         'jitted scan)')
   print(f'{"robot":<12}{"batch":>7}{"ours":>12}{"brax":>12}{"ratio":>7}'
-        f'{"collect":>12}{"fast":>12}{"compile s":>10}')
+        f'{"collect":>12}{"xml":>12}{"xml/brax":>9}{"compile s":>10}')
   for r in result['rows']:
     print(f'{r["robot"]:<12}{r["batch"]:>7}{r["ours_sps"]:>12,.0f}'
           f'{r.get("brax_sps", float("nan")):>12,.0f}'
           f'{r.get("ours_over_brax", float("nan")):>7.2f}'
           f'{r.get("collect_sps", float("nan")):>12,.0f}'
-          f'{r.get("fast_sps", float("nan")):>12,.0f}'
+          f'{r.get("xml_sps", float("nan")):>12,.0f}'
+          f'{r.get("xml_over_brax", float("nan")):>9.2f}'
           f'{r["ours_compile_s"]:>10.1f}')
   return result
 

@@ -52,8 +52,9 @@ class RobotConfig:
       the velocity noise.
     reset_velocity_noise: 'uniform' or 'normal', as in the brax env.
     mjx_options: (field, value) pairs of MuJoCo ``opt`` overridden before the
-      model is put on the device (brax's MJX settings); a tuple keeps the
-      config hashable.
+      model is put on the device (``FAST_NEWTON`` for every robot;
+      ``XML_SOLVER``, empty, keeps the XML's); a tuple keeps the config
+      hashable.
   """
 
   name: str
@@ -73,11 +74,24 @@ class RobotConfig:
     return dataclasses.replace(self, **changes)
 
 
-# brax's MJX settings for its heavier robots (see brax/envs/ant.py, humanoid.py).
-# The values are MuJoCo enums spelled as ints so this module needs no mujoco
-# import: mjSOL_NEWTON = 2, mjDSBL_EULERDAMP = 1 << 15.
+# brax's MJX settings for its heavier robots (see brax/envs/ant.py, humanoid.py),
+# used here for all five. The values are MuJoCo enums spelled as ints so this
+# module needs no mujoco import: mjSOL_NEWTON = 2, mjDSBL_EULERDAMP = 1 << 15.
+#
+# brax keeps the XML's solver for its planar robots (``XML_SOLVER``); we do
+# not, by measurement: on one H200 the fast settings step hopper 9.3x,
+# walker2d 7.4x and halfcheetah 7.7x faster at 16,384 envs (hopper 8.2M
+# random steps/s), and on 32 envs x 200 random steps (CPU) the sensor
+# statistics of the two agree (hopper: episode 51.0 vs 50.6 steps, z 1.172 +-
+# 0.081 vs 1.170 +- 0.083, vel_x -0.43 +- 0.60 vs -0.45 +- 0.59; walker2d 18.4
+# vs 18.3 steps; halfcheetah vel_x std 0.83 vs 0.76, z 0.625 vs 0.614).
+# Under the same actions the two drift apart the way any two integrators of
+# a contact-rich system do (hopper: normalised squared difference 1e-4 after
+# one step, 0.08 after 50). benchmarks/RESULTS.md has the figures; pass
+# ``mjx_options=XML_SOLVER`` to a robot's config for brax's planar settings.
 FAST_NEWTON = (('solver', 2), ('disableflags', 1 << 15), ('iterations', 1),
-                ('ls_iterations', 4))
+               ('ls_iterations', 4))
+XML_SOLVER: tuple[tuple[str, int], ...] = ()
 
 ROBOTS: dict[str, RobotConfig] = {
     'hopper': RobotConfig(
@@ -86,18 +100,20 @@ ROBOTS: dict[str, RobotConfig] = {
         # |pitch| < 0.2 ends a random episode after ~25 steps (0.2 s), too
         # short for the self-model's 100-step training windows.
         episode_length=400, healthy_z=(0.8, INF), healthy_pitch=(-1.0, 1.0),
-        standing_height=1.25, jump_height=0.3, reset_noise=5e-3),
+        standing_height=1.25, jump_height=0.3, reset_noise=5e-3,
+        mjx_options=FAST_NEWTON),
     'halfcheetah': RobotConfig(
         name='halfcheetah', xml='half_cheetah.xml', planar=True, n_frames=5,
         # brax's halfcheetah never falls, and neither does ours: flipped on its
         # back it can still right itself.
         episode_length=200, healthy_z=(-INF, INF), healthy_pitch=(-INF, INF),
         standing_height=0.7, jump_height=0.3, reset_noise=0.1,
-        reset_velocity_noise='normal'),
+        reset_velocity_noise='normal', mjx_options=FAST_NEWTON),
     'walker2d': RobotConfig(
         name='walker2d', xml='walker2d.xml', planar=True, n_frames=4,
         episode_length=400, healthy_z=(0.8, 2.0), healthy_pitch=(-1.0, 1.0),
-        standing_height=1.25, jump_height=0.3, reset_noise=5e-3),
+        standing_height=1.25, jump_height=0.3, reset_noise=5e-3,
+        mjx_options=FAST_NEWTON),
     'ant': RobotConfig(
         name='ant', xml='ant.xml', planar=False, n_frames=5,
         # brax's ant range is (0.2, 1.0): 1.0 m would end any real jump, so the

@@ -195,3 +195,18 @@ def test_step_keeps_metric_keys_that_wrappers_add(rollout):
   state = state0.replace(metrics=dict(state0.metrics, reward=state0.reward))
   out = jax.eval_shape(env.step, state, jnp.zeros(env.action_size))
   assert set(out.metrics) == set(state.metrics)
+
+
+@pytest.mark.parametrize('robot', ROBOTS)
+def test_every_robot_steps_with_the_fast_newton_settings(robot):
+  from zsl_jax.envs import mjx_env, robots
+  cfg = envs.get_robot(robot)
+  assert cfg.mjx_options == robots.FAST_NEWTON
+  mj_model, mjx_model, _ = mjx_env.load_model(cfg)
+  for m in (mj_model, mjx_model):
+    assert int(m.opt.solver) == 2 and int(m.opt.iterations) == 1
+    assert int(m.opt.ls_iterations) == 4
+  # The XML's own settings stay one replace away (brax's planar envs).
+  xml_model, _, _ = mjx_env.load_model(cfg.replace(
+      mjx_options=robots.XML_SOLVER))
+  assert int(xml_model.opt.iterations) > 1

@@ -8,12 +8,22 @@ in for the robot (``zsl_jax.policy`` trains inside it)::
                        FitConfig(max_epochs=50), out_dir='runs/ant/model')
   model = SelfModel.load('runs/ant/model')
   states = model.imagine(states0, actions)      # [B, T, D]
+
+  # K members fitted together; load() returns whichever a folder holds.
+  ens, history = fit_ensemble(train, val, num_members=5,
+                              out_dir='runs/ant/ensemble')
+  ens = load('runs/ant/ensemble')
+  members = ens.imagine_members(states0, actions)   # [K, B, T, D]
 """
 
 from zsl_jax.selfmodel.model import SelfModel, SelfModelConfig
 from zsl_jax.selfmodel.normalizer import Normalizer
 from zsl_jax.selfmodel.training import FitConfig, fit
 from zsl_jax.selfmodel.evaluation import evaluate
+from zsl_jax.selfmodel.ensemble import (EnsembleModel, disagreement,
+                                        disagreement_stats, fit_ensemble,
+                                        load)
 
-__all__ = ['FitConfig', 'Normalizer', 'SelfModel', 'SelfModelConfig',
-           'evaluate', 'fit']
+__all__ = ['EnsembleModel', 'FitConfig', 'Normalizer', 'SelfModel',
+           'SelfModelConfig', 'disagreement', 'disagreement_stats',
+           'evaluate', 'fit', 'fit_ensemble', 'load']

@@ -9,7 +9,10 @@ A fit's ``out_dir`` holds::
   out_dir/selfmodel/       the final model (best params), by save_model
 
 ``load_model(out_dir)`` reads ``selfmodel/`` and, if a fit was interrupted
-before writing it, the best params of the latest training checkpoint.
+before writing it, the best params of the latest training checkpoint. An
+ensemble (``fit_ensemble``) is one checkpoint of the same layout, its
+params stacked on a leading member axis; ``load_model`` returns a
+``SelfModel`` or an ``EnsembleModel``, whichever the folder holds.
 """
 
 from __future__ import annotations
@@ -24,14 +27,21 @@ import orbax.checkpoint as ocp
 MODEL_DIR = 'selfmodel'
 TRAIN_DIR = 'train'
 FORMAT = 'zsl_jax.selfmodel/1'
+ENSEMBLE_FORMAT = 'zsl_jax.selfmodel.ensemble/1'
 
 
 def _abs(path: str) -> str:
   return os.path.abspath(os.path.expanduser(path))
 
 
+def _is_ensemble(model) -> bool:
+  from zsl_jax.selfmodel.ensemble import EnsembleModel
+  return isinstance(model, EnsembleModel)
+
+
 def save_model(path: str, model) -> str:
-  """Writes ``model`` to ``path/selfmodel`` (replacing an older one)."""
+  """Writes ``model`` (a SelfModel or an EnsembleModel) to
+  ``path/selfmodel``, replacing an older one."""
   folder = os.path.join(_abs(path), MODEL_DIR)
   os.makedirs(_abs(path), exist_ok=True)
   arrays = {'params': model.params, 'normalizer': model.normalizer}
@@ -39,6 +49,8 @@ def save_model(path: str, model) -> str:
     arrays['linear'] = model.linear
   meta = {'format': FORMAT, 'config': model.config.to_dict(),
           'has_linear': model.linear is not None}
+  if _is_ensemble(model):
+    meta.update(format=ENSEMBLE_FORMAT, num_members=model.num_members)
   with ocp.Checkpointer(ocp.CompositeCheckpointHandler()) as ckptr:
     ckptr.save(folder, args=ocp.args.Composite(
         arrays=ocp.args.StandardSave(arrays), meta=ocp.args.JsonSave(meta)),
@@ -47,7 +59,12 @@ def save_model(path: str, model) -> str:
 
 
 def load_model(path: str):
-  """Loads a model saved by :func:`save_model`, or by a fit in ``path``."""
+  """Loads a model saved by :func:`save_model`, or by a fit in ``path``.
+
+  Returns:
+    A ``SelfModel``, or an ``EnsembleModel`` where the folder holds one.
+  """
+  from zsl_jax.selfmodel.ensemble import EnsembleModel
   from zsl_jax.selfmodel.model import SelfModel, SelfModelConfig
   path = _abs(path)
   folder = os.path.join(path, MODEL_DIR)
@@ -61,19 +78,25 @@ def load_model(path: str):
   with ocp.Checkpointer(ocp.CompositeCheckpointHandler()) as ckptr:
     meta = ckptr.restore(folder, args=ocp.args.Composite(
         meta=ocp.args.JsonRestore()))['meta']
-    if meta.get('format') != FORMAT:
+    if meta.get('format') not in (FORMAT, ENSEMBLE_FORMAT):
       raise ValueError(f'{folder} is not a zsl_jax self-model (format '
                        f'{meta.get("format")!r})')
     config = SelfModelConfig.from_dict(meta['config'])
-    template = SelfModel.create(config, jax.random.PRNGKey(0))
+    ensemble = meta['format'] == ENSEMBLE_FORMAT
+    if ensemble:
+      template = EnsembleModel.create(config, jax.random.PRNGKey(0),
+                                      num_members=int(meta['num_members']))
+    else:
+      template = SelfModel.create(config, jax.random.PRNGKey(0))
     arrays = {'params': template.params, 'normalizer': template.normalizer}
     if meta['has_linear']:
       d, a = config.state_size, config.action_size
       arrays['linear'] = jnp.zeros((d + a + 1, d), jnp.float32)
     out = ckptr.restore(folder, args=ocp.args.Composite(
         arrays=ocp.args.StandardRestore(arrays)))['arrays']
-  return SelfModel(params=out['params'], normalizer=out['normalizer'],
-                   linear=out.get('linear'), config=config)
+  cls = EnsembleModel if ensemble else SelfModel
+  return cls(params=out['params'], normalizer=out['normalizer'],
+             linear=out.get('linear'), config=config)
 
 
 def manager(out_dir: str, max_to_keep: int = 2) -> ocp.CheckpointManager:
@@ -112,7 +135,9 @@ def restore_training(mngr: ocp.CheckpointManager, step: int,
 
 
 def load_training_model(out_dir: str):
-  """The best model so far of a (perhaps interrupted) fit in ``out_dir``."""
+  """The best model so far of a (perhaps interrupted) fit in ``out_dir``
+  (an ``EnsembleModel`` for an ensemble fit)."""
+  from zsl_jax.selfmodel.ensemble import EnsembleModel, ensemble_initial_state
   from zsl_jax.selfmodel.model import SelfModel, SelfModelConfig
   from zsl_jax.selfmodel.training import FitConfig, initial_state
   mngr = manager(out_dir)
@@ -122,9 +147,12 @@ def load_training_model(out_dir: str):
       raise FileNotFoundError(f'no checkpoint in {out_dir}/{TRAIN_DIR}')
     config = SelfModelConfig.from_dict(record['model_config'])
     fit_config = FitConfig.from_dict(record['fit_config'])
-    template = initial_state(config, fit_config)
+    k = record.get('num_members')
+    template = (ensemble_initial_state(config, fit_config, int(k)) if k
+                else initial_state(config, fit_config))
     state = restore_training(mngr, step, template)
   finally:
     mngr.close()
-  return SelfModel(params=state['best_params'], normalizer=state['normalizer'],
-                   linear=state['linear'], config=config)
+  cls = EnsembleModel if k else SelfModel
+  return cls(params=state['best_params'], normalizer=state['normalizer'],
+             linear=state['linear'], config=config)

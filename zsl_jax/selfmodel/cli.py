@@ -2,10 +2,15 @@
 
   zsl fit --data data/ant.npz --out runs/ant/model [--epochs N ...]
 
+  zsl fit --data data/ant.npz --out runs/ant/ensemble --members 5
+
 Writes the checkpoints and model to ``--out`` (a fit there is resumed), the
 evaluate() report beside them as ``open_loop_error.json`` and its plot as
 ``open_loop_error.png``. Only options given override ``FitConfig`` and
-``SelfModelConfig`` defaults.
+``SelfModelConfig`` defaults. ``--members K`` fits an ensemble of K in one
+vmapped fit (one checkpoint); its report adds one member's error beside the
+mean's and the members' disagreement on the validation data (the scale of
+``--disagreement-threshold``).
 """
 
 from __future__ import annotations
@@ -14,6 +19,8 @@ import dataclasses
 import json
 import os
 from typing import Any
+
+from zsl_jax.data_cli import positive_int
 
 # --option -> (config, field); None defaults mean "not given".
 _FIT_OPTIONS = {
@@ -52,6 +59,12 @@ def register(subparsers) -> None:
                  help='decoder predicts the change of state or the state')
   p.add_argument('--val-fraction', type=float, default=0.05,
                  help='share of env rows held out for validation')
+  p.add_argument('--members', type=positive_int, default=1,
+                 help='fit an ensemble of this many self-models together '
+                 '(default 1: one model)')
+  p.add_argument('--bootstrap', action='store_true',
+                 help='each ensemble member fits its own resample (with '
+                 'replacement) of the training windows')
   p.add_argument('--no-progress', action='store_true')
   p.set_defaults(func=run)
 
@@ -83,6 +96,9 @@ def plot_open_loop(report: dict[str, Any], path: str, title: str = '') -> str:
   fig, ax = plt.subplots(figsize=(6, 4))
   labels = {'model': 'self-model', 'stays': 'state stays',
             'linear': 'linear (least squares)'}
+  if 'members' in report:
+    labels = dict(model='ensemble mean', members='one member (mean over K)',
+                  stays=labels['stays'], linear=labels['linear'])
   for k, label in labels.items():
     curve = report[k]['curve']
     steps = [i + 1 for i, v in enumerate(curve) if v is not None]
@@ -100,10 +116,11 @@ def plot_open_loop(report: dict[str, Any], path: str, title: str = '') -> str:
 
 
 def summary_table(report: dict[str, Any]) -> str:
-  rows = ['horizon  ' + ''.join(f'{k:>12}' for k in ('model', 'stays',
-                                                       'linear'))]
+  cols = ('model', 'members', 'stays', 'linear') if 'members' in report \
+      else ('model', 'stays', 'linear')
+  rows = ['horizon  ' + ''.join(f'{k:>12}' for k in cols)]
   for h in report['horizons']:
-    vals = [report[k]['mse'][str(h)] for k in ('model', 'stays', 'linear')]
+    vals = [report[k]['mse'][str(h)] for k in cols]
     rows.append(f'{h:>7}  ' + ''.join(
         f'{v:>12.4g}' if v is not None else f'{"n/a":>12}' for v in vals))
   return '\n'.join(rows)
@@ -111,18 +128,30 @@ def summary_table(report: dict[str, Any]) -> str:
 
 def run(args) -> int:
   from zsl_jax import data as data_lib
-  from zsl_jax.selfmodel import fit
+  from zsl_jax.selfmodel import disagreement_stats, fit, fit_ensemble
   model_config, fit_config = configs_from_args(args)
   ds = data_lib.load(args.data)
   train, val = ds.split(val_fraction=args.val_fraction)
   print(f'{ds.robot}: {train.num_tuples} train tuples ({train.num_envs} '
         f'rows), {val.num_tuples} validation tuples ({val.num_envs} rows)')
-  model, history = fit(train, val, model_config, fit_config,
-                       out_dir=args.out, progress=not args.no_progress)
+  ensemble = args.members > 1 or args.bootstrap
+  if ensemble:
+    model, history = fit_ensemble(
+        train, val, model_config, fit_config, num_members=args.members,
+        bootstrap=args.bootstrap, out_dir=args.out,
+        progress=not args.no_progress)
+  else:
+    model, history = fit(train, val, model_config, fit_config,
+                         out_dir=args.out, progress=not args.no_progress)
   report = model.evaluate(val, train=train)
   report['fit'] = {k: history[k] for k in (
       'best_epoch', 'best_val', 'monitor', 'stop_reason', 'epochs_run',
       'resumed_from')}
+  if ensemble:
+    report['fit'].update(num_members=args.members,
+                         bootstrap=bool(args.bootstrap))
+    report['disagreement'] = disagreement_stats(model, val,
+                                                horizon=fit_config.seq_len)
   report['model_config'] = model.config.to_dict()
   report['fit_config'] = dataclasses.asdict(fit_config)
   os.makedirs(args.out, exist_ok=True)
@@ -130,10 +159,17 @@ def run(args) -> int:
   with open(json_path, 'w') as f:
     json.dump(report, f, indent=1)
   png = plot_open_loop(report, os.path.join(args.out, 'open_loop_error.png'))
+  best = history['best_val']
+  best = (f'{best:.4g}' if not ensemble else
+          '[' + ', '.join(f'{v:.4g}' for v in best) + ']')
   print(f'stopped: {history["stop_reason"]}; best epoch '
-        f'{history["best_epoch"]} (validation {history["monitor"]} '
-        f'{history["best_val"]:.4g})')
+        f'{history["best_epoch"]} (validation {history["monitor"]} {best})')
   print(summary_table(report))
+  if ensemble:
+    d = report['disagreement']
+    print(f'members\' disagreement on validation windows of {d["horizon"]} '
+          f'steps: mean {d["mean"]:.4g}, ' + ', '.join(
+              f'q{float(q):g} {v:.4g}' for q, v in d['quantiles'].items()))
   for note in report['notes']:
     print('note:', note)
   print(f'model: {args.out}\nreport: {json_path}\nplot: {png}')

@@ -22,7 +22,6 @@ import jax.numpy as jnp
 import numpy as np
 
 from zsl_jax import data as data_lib
-from zsl_jax.selfmodel.model import imagine_n
 from zsl_jax.selfmodel.normalizer import Normalizer
 
 HORIZONS = (1, 10, 50, 100)
@@ -78,13 +77,20 @@ def _errors_fn(n: int):
     norm = model.normalizer
     s0, targets = norm.normalize(s0), norm.normalize(targets)
     preds = {
-        'model': imagine_n(model.config, model.params, norm, s0, acts),
+        # An ensemble's mean prediction (a single model's own).
+        'model': model.imagine_normalized(s0, acts),
         'stays': jnp.broadcast_to(s0[:, None], targets.shape),
         'linear': linear_rollout(w, s0, acts),
     }
     # Sums over windows of masked squared error: [n, D] each; counts [n].
     sums = {k: jnp.einsum('bn,bnd->nd', mask, (p - targets) ** 2)
             for k, p in preds.items()}
+    if model.num_members > 1:
+      # One member's error, averaged over the members: how much the mean
+      # gains over the members it averages.
+      members = model.imagine_members_normalized(s0, acts)  # [K, B, n, D]
+      sums['members'] = jnp.einsum('bn,kbnd->nd', mask,
+                                   (members - targets) ** 2) / members.shape[0]
     return sums, mask.sum(0)
 
   return errors
@@ -100,7 +106,7 @@ def evaluate(model, dataset, *, horizons: Sequence[int] = HORIZONS,
   """Normalised open-loop MSE vs horizon, model and baselines.
 
   Args:
-    model: a :class:`SelfModel`.
+    model: a :class:`SelfModel` or an ``EnsembleModel``.
     dataset: data to evaluate on (usually the validation part).
     horizons: open-loop steps to report; longer than the data's rows allow
       are skipped with a note.
@@ -111,7 +117,9 @@ def evaluate(model, dataset, *, horizons: Sequence[int] = HORIZONS,
 
   Returns:
     JSON-serialisable dict: ``horizons``, ``skipped``, ``notes``,
-    ``num_windows``, and for each of ``model``, ``stays``, ``linear``:
+    ``num_windows``, and for each of ``model`` (an ensemble's mean),
+    ``stays``, ``linear`` and, for an ensemble, ``members`` (one member's
+    error, averaged over the members):
     ``mse`` {h: overall}, ``per_dim`` {h: {sensor: mse}}, ``curve`` (overall
     MSE at steps 1..max horizon). Non-finite values are None.
   """

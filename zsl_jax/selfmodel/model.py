@@ -158,9 +158,19 @@ class SelfModel:
 
   @classmethod
   def load(cls, path: str) -> 'SelfModel':
-    """Loads a model written by :meth:`save` or by ``fit(out_dir=path)``."""
+    """Loads a model written by :meth:`save` or by ``fit(out_dir=path)``.
+
+    Raises:
+      ValueError: the folder holds an ensemble (load that with
+        ``zsl_jax.selfmodel.load`` or ``EnsembleModel.load``).
+    """
     from zsl_jax.selfmodel import checkpoints
-    return checkpoints.load_model(path)
+    model = checkpoints.load_model(path)
+    if not isinstance(model, cls):
+      raise ValueError(f'{path} holds an ensemble of {model.num_members} '
+                       'self-models; load it with zsl_jax.selfmodel.load or '
+                       'EnsembleModel.load')
+    return model
 
   def save(self, path: str) -> str:
     """Writes the model (orbax) under ``path``; returns the folder written."""
@@ -218,7 +228,18 @@ class SelfModel:
     return self.normalizer.denormalize(
         reconstruct_n(self.config, self.params, self.normalizer, h))
 
+  @property
+  def num_members(self) -> int:
+    """1: a single model (an ``EnsembleModel`` has K)."""
+    return 1
+
   # -- open loop --------------------------------------------------------------
+  def imagine_normalized(self, s0: jax.Array, actions: jax.Array
+                         ) -> jax.Array:
+    """Open loop in normalised units: s0 [..., D], actions [..., T, A] ->
+    [..., T, D] (what ``evaluate`` scores; an ensemble gives its mean)."""
+    return imagine_n(self.config, self.params, self.normalizer, s0, actions)
+
   def imagine(self, states0: jax.Array, actions: jax.Array) -> jax.Array:
     """Open-loop prediction from a first state.
 

@@ -173,9 +173,17 @@ def _windows_batch(arrays, starts, n, normalizer):
   return normalize_batch(normalizer, s0, acts, targets, mask)
 
 
-def make_epoch_fn(config: SelfModelConfig, fit_config: FitConfig):
+def make_epoch_fn(config: SelfModelConfig, fit_config: FitConfig,
+                  data_parallel: bool = True):
   """A jitted function running one epoch (cached: fits of the same sizes,
   e.g. a resumed one, reuse the compiled function).
+
+  Args:
+    config: model sizes.
+    fit_config: fit settings (only those the epoch reads key the cache).
+    data_parallel: split minibatches over the local devices where the batch
+      divides by their count; False keeps one device (an ensemble fit vmaps
+      this function over its members).
 
   Returns:
     ``fn(params, opt_state, normalizer, arrays, starts, key) ->
@@ -186,7 +194,8 @@ def make_epoch_fn(config: SelfModelConfig, fit_config: FitConfig):
   # Several local devices and a batch that splits over them: data parallel
   # (params replicated, each minibatch's windows split over 'data', XLA
   # averages the gradients); otherwise one device, as before.
-  mesh = sharding_lib.mesh_for(fit_config.batch_size)
+  mesh = (sharding_lib.mesh_for(fit_config.batch_size) if data_parallel
+          else None)
   # Only what the optimiser reads keys the cache (with seq_len and batch).
   opt_fields = {k: getattr(fit_config, k) for k in _OPT_FIELDS}
   return _epoch_fn(config, fit_config.seq_len, fit_config.batch_size,
@@ -308,8 +317,21 @@ def _val_starts(val, fit_config: FitConfig) -> np.ndarray:
   return starts[pick].reshape(count // c, c, 2)
 
 
-def _check_resume(record, config, fit_config, train, val, out_dir) -> None:
+def _kind(num_members: int | None, bootstrap: bool) -> str:
+  if not num_members:
+    return 'a single model'
+  return f'an ensemble of {num_members}' + (' (bootstrap)' if bootstrap else '')
+
+
+def _check_resume(record, config, fit_config, train, val, out_dir,
+                  num_members: int | None = None,
+                  bootstrap: bool = False) -> None:
   where = f'checkpoint in {out_dir}'
+  # A single fit's record has no num_members; an ensemble's has K.
+  theirs = (record.get('num_members'), bool(record.get('bootstrap', False)))
+  if theirs != (num_members, bool(bootstrap)):
+    raise ValueError(f'{where} is of {_kind(*theirs)}, this fit is of '
+                     f'{_kind(num_members, bootstrap)}; use another out_dir')
   if record.get('robot') != train.robot:
     raise ValueError(f'{where} is of robot {record.get("robot")!r}, the data '
                      f'of {train.robot!r}; use another out_dir')

@@ -37,12 +37,13 @@ def _as_policy(policy) -> Policy:
 
 
 def _rollout(env, apply, deterministic, episode_length, params, state, rng,
-             use_random, position_fn):
+             use_random, position_fn, metric=None):
   """Rolls [E] episodes from ``state`` for ``episode_length`` steps.
 
   Returns per-step arrays: rewards [E, T], alive [E, T] (the step counted),
   positions [E, T + 1, 3] frozen after done, z_full [E, T + 1] the height
-  even after done (the robot keeps acting: the paper's z figure).
+  even after done (the robot keeps acting: the paper's z figure), and with
+  ``metric`` that step metric [E, T] (0 after done).
   """
   step = jax.vmap(env.step)
   pos0 = jax.vmap(position_fn)(state)
@@ -58,17 +59,21 @@ def _rollout(env, apply, deterministic, episode_length, params, state, rng,
     nxt = step(state, act)
     new_pos = jax.vmap(position_fn)(nxt)
     pos = jnp.where(alive[:, None], new_pos, pos)
-    out = (nxt.reward * alive, alive, pos, new_pos[:, 2])
+    extra = nxt.metrics[metric] * alive if metric else jnp.zeros(())
+    out = (nxt.reward * alive, alive, pos, new_pos[:, 2], extra)
     alive = alive & (nxt.done == 0)
     return (nxt, alive, pos), out
 
   alive0 = jnp.ones(state.obs.shape[0], bool)
-  _, (rewards, alive, pos, z_full) = jax.lax.scan(
+  _, (rewards, alive, pos, z_full, extra) = jax.lax.scan(
       body, (state, alive0, pos0), jax.random.split(rng, episode_length))
   pos = jnp.concatenate([pos0[None], pos], axis=0)
   z_full = jnp.concatenate([pos0[None, :, 2], z_full], axis=0)
-  return {'rewards': rewards.T, 'alive': alive.T,
-          'positions': jnp.moveaxis(pos, 0, 1), 'z_full': z_full.T}
+  out = {'rewards': rewards.T, 'alive': alive.T,
+         'positions': jnp.moveaxis(pos, 0, 1), 'z_full': z_full.T}
+  if metric:
+    out[metric] = extra.T
+  return out
 
 
 def _summary(arrays: dict[str, np.ndarray]) -> dict[str, float]:
@@ -89,7 +94,9 @@ def _summary(arrays: dict[str, np.ndarray]) -> dict[str, float]:
 
 def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
              episode_length: int | None = None, self_model=None,
-             random_floor: bool = True) -> dict[str, Any]:
+             random_floor: bool = True,
+             model_env_options: dict[str, Any] | None = None
+             ) -> dict[str, Any]:
   """Rolls a policy out in the real MJX env and reports how it did.
 
   Args:
@@ -99,14 +106,19 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
     episodes: episodes, run in parallel.
     seed: initial states and sampling.
     episode_length: steps; default the robot's.
-    self_model: if given, also the return the self-model predicts for the same
-      policy from the same initial states.
+    self_model: if given, also the return the self-model (or ensemble)
+      predicts for the same policy from the same initial states.
     random_floor: also roll out uniform random actions.
+    model_env_options: ``ModelEnv`` keyword options of that prediction
+      (e.g. ``{'member': 'episode'}``); default: the model env's defaults
+      (an ensemble's mean).
 
   Returns:
     A dict: 'policy' (return, distance = x displacement, mean/max base
-    height, length), 'random', 'model' and 'transfer_gap' (model return minus
-    real return) where computed, settings, and 'arrays' (numpy, not JSON):
+    height, length), 'random', 'model' (for an ensemble also
+    'disagreement_mean', per counted step) and 'transfer_gap' (model return
+    minus real return) where computed, settings, and 'arrays' (numpy, not
+    JSON):
     per label, 'xy' [E, T + 1, 2], 'z' [E, T + 1] (both frozen once the
     episode is done), 'z_full' [E, T + 1] (not frozen: the policy acts on
     until T), 'alive' [E, T], 'rewards' [E, T]. ``json_summary`` drops the arrays.
@@ -145,17 +157,26 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
 
   if self_model is not None:
     from zsl_jax.policy.model_env import ModelEnv
-    menv = ModelEnv(self_model, robot, task)
-    mstate0 = jax.jit(jax.vmap(menv.reset_from))(state0.obs)
+    options = dict(model_env_options or {})
+    menv = ModelEnv(self_model, robot, task, **options)
+    # The model env's own draws (members) from a key of their own, so the
+    # policy's and the real env's keys stay what they were.
+    env_keys = jax.random.split(jax.random.fold_in(rng, 0x40DE), episodes)
+    mstate0 = jax.jit(jax.vmap(menv.reset_from))(state0.obs, env_keys)
     model_pos = lambda s: s.pipeline_state.position
+    metric = 'disagreement' if 'disagreement' in mstate0.metrics else None
     mrun = jax.jit(functools.partial(_rollout, menv, policy.apply,
                                      policy.deterministic, T,
-                                     position_fn=model_pos))
+                                     position_fn=model_pos, metric=metric))
     out = jax.device_get(mrun(policy.params, mstate0, k_roll,
                               jnp.asarray(False)))
     # The model's x starts at 0; real positions start at the reset's x.
     arrays['model'] = out
     results['model'] = _summary(out)
+    if metric:
+      results['model']['disagreement_mean'] = float(
+          out[metric].sum() / max(out['alive'].sum(), 1))
+    results['model_env_options'] = options
     results['transfer_gap'] = (results['model']['return_mean']
                                - results['policy']['return_mean'])
 

@@ -12,6 +12,35 @@ The self-model's hidden state lives in ``pipeline_state`` (not in ``info``)
 because brax's ``AutoResetWrapper`` restores ``pipeline_state`` and ``obs``
 from the first reset when an episode ends, while ``info`` carries over.
 
+With an ensemble (``EnsembleModel``) every member steps its own open loop
+from the same real start and the same actions, and the options below act on
+their *disagreement*: the mean over the state dimensions of the standard
+deviation across members of the normalised predictions (0 where they agree;
+about the size of a one-step error in units of each dimension's spread where
+they do not):
+
+* ``member``: whose prediction is the observation. 'mean': the members'
+  mean. 'episode': one member drawn per episode (PETS' TS-inf). 'step': one
+  drawn per step (TS-1; the members keep their own hidden states, since
+  they were trained as open loops from a corrector step on a *real* state,
+  never on another member's prediction).
+* ``disagreement_penalty``: reward -= coef * disagreement (MOPO).
+* ``disagreement_threshold``: the episode ends where the disagreement passes
+  it, with reward ``-halt_penalty`` for that step (MOReL's absorbing state).
+* ``dataset_starts``: this fraction of episodes starts from a state of the
+  dataset (any state the model was fit on), the rest from real resets.
+
+The per-episode member lives in ``pipeline_state`` with a step counter, and
+is drawn afresh at an episode's first step (counter 0), so an auto-reset
+episode gets a new one rather than the first reset's. The random stream
+lives in ``info['model_key']``, where it is meant to carry across episodes.
+brax's auto-reset restarts every env slot from its *first* start forever;
+for ``dataset_starts`` the model env therefore redraws the restart target
+(brax's ``info['first_obs']`` / ``info['first_pipeline_state']``) every
+step, so every episode, not only the first, may start from the dataset.
+With a single ``SelfModel`` and the default options nothing of this runs:
+the env steps exactly as it always did.
+
 Example::
 
   model = SelfModel.load('runs/ant/model')
@@ -31,8 +60,10 @@ from brax.envs import base as brax_base
 from flax import struct
 
 from zsl_jax import envs as envs_lib
+from zsl_jax.selfmodel import ensemble as ensemble_lib
 
 RESETS = ('mjx', 'dataset')
+MEMBERS = ('mean', 'episode', 'step')
 
 
 @struct.dataclass
@@ -44,10 +75,16 @@ class ModelPipelineState:
     position: [3] dead-reckoned base position (x, y from the predicted
       velocities times dt, z as predicted): the model has no absolute x-y
       sensor, and this gives the same ``x_position`` metric as the real env.
+    member: [] int32, the ensemble member stepping this episode
+      (``member='episode'``; the last drawn one for 'step'; 0 otherwise).
+    steps: [] int32, model steps taken in this episode (0 right after a
+      reset or an auto-reset restore: the cue to draw a new member).
   """
 
   hidden: Any
   position: jax.Array
+  member: jax.Array
+  steps: jax.Array
 
 
 def check_compatible(self_model, robot: envs_lib.RobotConfig,
@@ -103,17 +140,56 @@ class ModelEnv(brax_base.Env):
     dataset: a ``Dataset`` of the same robot, for ``reset='dataset'``.
     n_frames: the robot's control period, as for ``envs.make``; only ``dt``
       (for the dead-reckoned position) and the reset draws depend on it.
+    member: 'mean', 'episode' or 'step': which ensemble member's prediction
+      is the observation (see the module docstring); a single model steps
+      itself ('mean').
+    disagreement_penalty: reward -= this * disagreement (ensembles only).
+    disagreement_threshold: end the episode where the disagreement exceeds
+      this (ensembles only); None: never. ``disagreement_stats`` of the
+      validation data gives its scale.
+    halt_penalty: the reward of the step that ends an episode by the
+      threshold is ``-halt_penalty`` (0: that unreliable step earns nothing).
+    dataset_starts: the fraction, in [0, 1], of episodes that start from a
+      state of ``dataset`` (drawn from all its S_t) instead of a real reset.
 
   Raises:
-    ValueError: unknown task or reset mode, or a model/dataset of another
+    ValueError: unknown task, reset mode or member mode, an uncertainty
+      option for a single model, a bad value, or a model/dataset of another
       robot or sensor layout.
   """
 
   def __init__(self, self_model, robot: str | envs_lib.RobotConfig,
                task: str = 'walk', reset: str = 'mjx', dataset=None,
-               n_frames: int | None = None):
+               n_frames: int | None = None, *, member: str = 'mean',
+               disagreement_penalty: float = 0.0,
+               disagreement_threshold: float | None = None,
+               halt_penalty: float = 0.0, dataset_starts: float = 0.0):
     if reset not in RESETS:
       raise ValueError(f'reset must be one of {RESETS}, got {reset!r}')
+    if member not in MEMBERS:
+      raise ValueError(f'member must be one of {MEMBERS}, got {member!r}')
+    self._ensemble = hasattr(self_model, 'predict_members')
+    num_members = int(getattr(self_model, 'num_members', 1))
+    asked = {k: v for k, v in (
+        ('member', member if member != 'mean' else None),
+        ('disagreement_penalty', disagreement_penalty or None),
+        ('disagreement_threshold', disagreement_threshold)) if v is not None}
+    if asked and num_members < 2:
+      raise ValueError(
+          f'{", ".join(f"{k}={v!r}" for k, v in asked.items())} needs an '
+          f'ensemble of at least 2 members (an EnsembleModel; this model has '
+          f'{num_members}): one model has no disagreement to act on')
+    if not disagreement_penalty >= 0:
+      raise ValueError('disagreement_penalty must be >= 0, got '
+                       f'{disagreement_penalty}')
+    if disagreement_threshold is not None and not disagreement_threshold > 0:
+      raise ValueError('disagreement_threshold must be positive, got '
+                       f'{disagreement_threshold}')
+    if not halt_penalty >= 0:
+      raise ValueError(f'halt_penalty must be >= 0, got {halt_penalty}')
+    if not 0.0 <= dataset_starts <= 1.0:
+      raise ValueError(f'dataset_starts must be in [0, 1], got '
+                       f'{dataset_starts}')
     self._real = envs_lib.make(robot if isinstance(robot, str) else robot.name,
                                task=task, n_frames=n_frames)
     self.robot = self._real.robot
@@ -125,13 +201,30 @@ class ModelEnv(brax_base.Env):
                      self._real.action_size)
     self.self_model = self_model
     self.reset_mode = reset
-    self._starts = None
-    if reset == 'dataset':
+    self.num_members = num_members
+    self.member = member
+    self.disagreement_penalty = float(disagreement_penalty)
+    self.disagreement_threshold = (None if disagreement_threshold is None
+                                   else float(disagreement_threshold))
+    self.halt_penalty = float(halt_penalty)
+    self.dataset_starts = float(dataset_starts)
+    self._starts = self._data_states = None
+    if reset == 'dataset' or dataset_starts > 0:
       if dataset is None:
-        raise ValueError("reset='dataset' needs a dataset")
+        raise ValueError(f"reset='dataset' and dataset_starts > 0 need a "
+                         f'dataset (reset={reset!r}, dataset_starts='
+                         f'{dataset_starts})')
       self.spec.require('the dataset', dataset.robot, dataset.sensor_names,
                         'collect it again')
+    if reset == 'dataset':
       self._starts = jnp.asarray(initial_states(dataset))
+    if dataset_starts > 0:
+      self._data_states = jnp.asarray(
+          np.asarray(dataset.obs, np.float32).reshape(-1, self.spec.size))
+    # Randomness inside the env (a key in info) only where an option needs
+    # it: a single model with the defaults keeps brax's state as it was.
+    self._needs_key = (self._ensemble and num_members > 1 and
+                       member != 'mean') or dataset_starts > 0
     z_index = self.spec.index('z')
     self._z = z_index
     self._vx = self.spec.index('vel_x')
@@ -170,44 +263,129 @@ class ModelEnv(brax_base.Env):
     i = jax.random.randint(rng, (), 0, self._starts.shape[0])
     return self._starts[i]
 
-  def reset(self, rng: jax.Array) -> brax_base.State:
-    return self.reset_from(self.sample_initial_state(rng))
+  def _mix(self, rng: jax.Array, real: jax.Array) -> jax.Array:
+    """[D] an episode's first state: with probability ``dataset_starts`` a
+    state of the dataset, else ``real``."""
+    if self._data_states is None:
+      return real
+    k_use, k_pick = jax.random.split(rng)
+    i = jax.random.randint(k_pick, (), 0, self._data_states.shape[0])
+    use = jax.random.uniform(k_use) < self.dataset_starts
+    return jnp.where(use, self._data_states[i], real)
 
-  def reset_from(self, obs: jax.Array) -> brax_base.State:
-    """Starts an episode from a given real sensor state [D]."""
-    obs = jnp.asarray(obs, jnp.float32)
+  def reset(self, rng: jax.Array) -> brax_base.State:
+    if not self._needs_key:  # as ever: the rng draws the real start only
+      return self.reset_from(self.sample_initial_state(rng))
+    k_real, k_mix, k_env = jax.random.split(rng, 3)
+    real = self.sample_initial_state(k_real)
+    state = self.reset_from(self._mix(k_mix, real), k_env)
+    if self._data_states is not None:
+      # The slot's real start, for the restarts that are not dataset draws.
+      state.info['model_real_start'] = real
+    return state
+
+  def _fresh(self, obs: jax.Array) -> ModelPipelineState:
     hidden = self.self_model.observe(self.self_model.init_hidden(()), obs)
     position = jnp.stack([jnp.zeros(()), jnp.zeros(()), obs[self._z]])
+    zero = jnp.zeros((), jnp.int32)
+    return ModelPipelineState(hidden=hidden, position=position, member=zero,
+                              steps=zero)
+
+  def reset_from(self, obs: jax.Array, rng: jax.Array | None = None
+                 ) -> brax_base.State:
+    """Starts an episode from a given real sensor state [D].
+
+    Args:
+      obs: [D] the first state, raw units.
+      rng: key of the env's own draws (members, restarts), where an option
+        needs them; default a fixed key. Ignored otherwise.
+    """
+    obs = jnp.asarray(obs, jnp.float32)
+    ps = self._fresh(obs)
     zero = jnp.zeros((), jnp.float32)
-    ps = ModelPipelineState(hidden=hidden, position=position)
+    info = {}
+    if self._needs_key:
+      info['model_key'] = rng if rng is not None else jax.random.PRNGKey(0)
+    if self._data_states is not None:
+      info['model_real_start'] = obs
     return brax_base.State(pipeline_state=ps, obs=obs, reward=zero, done=zero,
-                           metrics=self._metrics(position, zero))
+                           metrics=self._metrics(ps.position, zero, zero),
+                           info=info)
 
   def step(self, state: brax_base.State, action: jax.Array) -> brax_base.State:
     """Predicts the next sensor state for an action in [-1, 1]."""
     action = jnp.clip(action, -1.0, 1.0)
     ps = state.pipeline_state
-    hidden, pred = self.self_model.predict(ps.hidden, action)
-    pred = jnp.asarray(pred, jnp.float32)
+    info = state.info
+    if self._needs_key:
+      key, k_member, k_restart = jax.random.split(info['model_key'], 3)
+      info = dict(info, model_key=key)
+    member, disagreement = ps.member, None
+    if self._ensemble:
+      hidden, members = self.self_model.predict_members(ps.hidden, action)
+      members = jnp.asarray(members, jnp.float32)  # [K, D]
+      # Any member diverging ends the episode: the ensemble is lost there.
+      finite = jnp.all(jnp.isfinite(members))
+      disagreement = jnp.where(finite, ensemble_lib.disagreement(
+          self.self_model.normalizer.normalize(members)), 0.0)
+      if self.member == 'mean':
+        pred = jnp.mean(members, axis=0)
+      else:
+        draw = jax.random.randint(k_member, (), 0, self.num_members)
+        member = draw if self.member == 'step' else jnp.where(
+            ps.steps == 0, draw, ps.member)
+        pred = members[member]
+    else:
+      hidden, pred = self.self_model.predict(ps.hidden, action)
+      pred = jnp.asarray(pred, jnp.float32)
+      finite = jnp.all(jnp.isfinite(pred))
     # A diverging model must not poison PPO with NaNs: end the episode there
     # and keep the last finite state.
-    finite = jnp.all(jnp.isfinite(pred))
     pred = jnp.where(finite, pred, state.obs)
-    reward, done = envs_lib.reward_and_done(self._task, self.ctx, state.obs,
-                                            action, pred)
-    reward = jnp.where(finite, reward, 0.0)
+    task_reward, done = envs_lib.reward_and_done(self._task, self.ctx,
+                                                 state.obs, action, pred)
+    task_reward = jnp.where(finite, task_reward, 0.0)
     done = jnp.where(finite, done, 1.0)
+    reward = task_reward
+    if self.disagreement_penalty:
+      reward = reward - self.disagreement_penalty * disagreement
+    halted = None
+    if self.disagreement_threshold is not None:
+      halted = disagreement > self.disagreement_threshold
+      reward = jnp.where(halted, -self.halt_penalty, reward)
+      done = jnp.where(halted, 1.0, done)
     vy = pred[self._vy] if self._vy is not None else jnp.zeros(())
     position = jnp.stack([ps.position[0] + self.dt * pred[self._vx],
                           ps.position[1] + self.dt * vy, pred[self._z]])
-    ps = ModelPipelineState(hidden=hidden, position=position)
+    ps = ModelPipelineState(hidden=hidden, position=position, member=member,
+                            steps=ps.steps + 1)
+    if self._data_states is not None and 'first_obs' in info:
+      # Under brax's AutoResetWrapper: a fresh restart target every step
+      # (mixed afresh from the slot's real start, or from a new draw of the
+      # data's real starts), so each episode's start is drawn anew.
+      k_real, k_mix = jax.random.split(k_restart)
+      real = (self.sample_initial_state(k_real) if self._starts is not None
+              else info['model_real_start'])
+      restart = self._mix(k_mix, real)
+      info = dict(info, first_obs=restart,
+                  first_pipeline_state=self._fresh(restart))
     # Keep keys that wrappers added (brax's EvalWrapper adds 'reward'):
     # scan carries need one pytree structure.
-    metrics = dict(state.metrics, **self._metrics(position, reward))
+    metrics = dict(state.metrics,
+                   **self._metrics(position, task_reward, disagreement,
+                                   halted))
     return state.replace(pipeline_state=ps, obs=pred, reward=reward, done=done,
-                         metrics=metrics)
+                         metrics=metrics, info=info)
 
-  def _metrics(self, position, reward):
-    # The real env's keys, so model and MJX training report alike.
-    return {'x_position': position[0], 'y_position': position[1],
-            'z_position': position[2], 'task_reward': reward}
+  def _metrics(self, position, task_reward, disagreement=None, halted=None):
+    # The real env's keys, so model and MJX training report alike; an
+    # ensemble adds its disagreement (and, with a threshold, the halts).
+    out = {'x_position': position[0], 'y_position': position[1],
+           'z_position': position[2], 'task_reward': task_reward}
+    if self._ensemble:
+      out['disagreement'] = (jnp.zeros((), jnp.float32) if disagreement is
+                             None else disagreement)
+    if self.disagreement_threshold is not None:
+      out['halted'] = (jnp.zeros((), jnp.float32) if halted is None else
+                       halted.astype(jnp.float32))
+    return out

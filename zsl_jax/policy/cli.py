@@ -8,6 +8,11 @@
 On CPU (``jax.default_backend() == 'cpu'``) the defaults are small enough to
 finish in minutes; on an accelerator they are the paper's (100,000 random
 tuples, 100-step training windows, 1,000,000 PPO steps per task).
+
+``--members K`` fits an ensemble instead of one model; ``--member``,
+``--disagreement-penalty``, ``--disagreement-threshold``, ``--halt-penalty``
+and ``--dataset-starts`` (also flags of ``zsl train``) set the model env's
+uncertainty options (``zsl_jax.policy.model_env``).
 """
 
 from __future__ import annotations
@@ -32,6 +37,43 @@ def _tasks(text: str) -> list[str]:
       raise argparse.ArgumentTypeError(
           f'unknown task {t!r}; valid tasks: {", ".join(envs.TASKS)}')
   return tasks
+
+
+# ModelEnv options with a flag of the same name; None defaults mean "not
+# given", so the env's own defaults stand.
+_MODEL_ENV_OPTIONS = ('member', 'disagreement_penalty',
+                      'disagreement_threshold', 'halt_penalty',
+                      'dataset_starts')
+
+
+def _add_model_env_args(p, member_only: bool = False) -> None:
+  from zsl_jax.policy.model_env import MEMBERS
+  g = p.add_argument_group(
+      'uncertainty in the model env (ensembles: zsl fit --members K)')
+  g.add_argument('--member', choices=MEMBERS, default=None,
+                 help='whose prediction the policy sees: the members\' '
+                 'mean (default), one member drawn per episode or per step')
+  if member_only:
+    return
+  g.add_argument('--disagreement-penalty', type=float, default=None,
+                 help='reward -= this x the members\' disagreement (mean '
+                 'over dims of their std, normalised units; MOPO)')
+  g.add_argument('--disagreement-threshold', type=float, default=None,
+                 help='end an episode where the disagreement passes this '
+                 '(MOReL); zsl fit reports its scale on validation data')
+  g.add_argument('--halt-penalty', type=float, default=None,
+                 help='reward of the step the threshold ends (negated; '
+                 'default 0)')
+  g.add_argument('--dataset-starts', type=float, default=None,
+                 help='fraction of episodes started from states of the '
+                 'dataset (needs the data) instead of real resets')
+
+
+def model_env_options(args) -> dict[str, Any]:
+  """The ModelEnv options the user set (only those: the rest keep the
+  env's defaults)."""
+  return {k: getattr(args, k) for k in _MODEL_ENV_OPTIONS
+          if getattr(args, k, None) is not None}
 
 
 def _add_ppo_args(p) -> None:
@@ -65,6 +107,7 @@ def register(sub) -> None:
   p.add_argument('--eval-in-mjx', action='store_true',
                  help='learning-curve evaluations on the real robot instead '
                  'of in the model (slower: MJX physics)')
+  _add_model_env_args(p)
   _add_ppo_args(p)
   p.set_defaults(func=run_train)
 
@@ -76,6 +119,7 @@ def register(sub) -> None:
   p.add_argument('--task', required=True)
   p.add_argument('--model', default=None,
                  help='self-model: also report the return it predicts')
+  _add_model_env_args(p, member_only=True)
   p.add_argument('--episodes', type=positive_int, default=16)
   p.add_argument('--episode-length', type=positive_int, default=None)
   p.add_argument('--seed', type=int, default=0)
@@ -95,6 +139,13 @@ def register(sub) -> None:
                  help='evaluation episodes per policy')
   p.add_argument('--force', action='store_true',
                  help='reuse a run folder that already has a summary.json')
+  p.add_argument('--members', type=positive_int, default=1,
+                 help='fit an ensemble of this many self-models (default 1: '
+                 'one model)')
+  p.add_argument('--bootstrap', action='store_true',
+                 help='each ensemble member fits its own resample of the '
+                 'training windows')
+  _add_model_env_args(p)
   _add_ppo_args(p)
   p.set_defaults(func=run_pipeline)
 
@@ -159,10 +210,11 @@ def _ppo_config(robot: str, args, backend: str | None = None):
 
 
 def _load_model(path: str):
-  from zsl_jax.selfmodel import SelfModel
+  """A SelfModel or an EnsembleModel, whichever the folder holds."""
+  from zsl_jax import selfmodel
   if not os.path.exists(path):
     raise FileNotFoundError(f'no self-model at {path}')
-  return SelfModel.load(path)
+  return selfmodel.load(path)
 
 
 # -- commands -------------------------------------------------------------------
@@ -175,7 +227,8 @@ def run_train(args) -> int:
   model = _load_model(args.model)
   robot = args.robot or model.config.robot
   dataset = data_lib.load(args.data) if args.data else None
-  env = ModelEnv(model, robot, args.task, reset=args.reset, dataset=dataset)
+  env = ModelEnv(model, robot, args.task, reset=args.reset, dataset=dataset,
+                 **model_env_options(args))
   config = _ppo_config(robot, args)
   out = args.out or os.path.join(
       os.path.dirname(os.path.abspath(args.model.rstrip('/'))),
@@ -197,7 +250,8 @@ def run_eval(args) -> int:
   res = json_summary(evaluate(args.policy, args.robot, args.task,
                               episodes=args.episodes, seed=args.seed,
                               episode_length=args.episode_length,
-                              self_model=model))
+                              self_model=model,
+                              model_env_options=model_env_options(args)))
   text = json.dumps(res, indent=1)
   print(text)
   if args.out:
@@ -215,8 +269,14 @@ def run_pipeline(args) -> int:
   from zsl_jax.policy.evaluate import evaluate, json_summary
   from zsl_jax.policy.model_env import ModelEnv
   from zsl_jax.policy.train import enable_compilation_cache, train_policy
-  from zsl_jax.selfmodel import FitConfig, SelfModelConfig, fit
+  from zsl_jax.selfmodel import FitConfig, SelfModelConfig, fit, fit_ensemble
 
+  env_options = model_env_options(args)
+  if env_options and args.members < 2:
+    keys = set(env_options) - {'dataset_starts'}
+    if keys:
+      raise ValueError(f'{", ".join(sorted(keys))} need an ensemble: pass '
+                       '--members K (K >= 2)')
   out = os.path.abspath(args.out or os.path.join('runs', args.robot))
   if os.path.exists(os.path.join(out, 'summary.json')) and not args.force:
     raise FileExistsError(f'{out} holds a finished run; pass --force or '
@@ -237,7 +297,9 @@ def run_pipeline(args) -> int:
   summary: dict[str, Any] = {
       'robot': args.robot, 'tasks': args.tasks, 'backend': backend,
       'preset': sizes.preset, 'sizes': dataclasses.asdict(sizes),
-      'ppo_config': ppo.to_json(), 'seed': args.seed}
+      'ppo_config': ppo.to_json(), 'seed': args.seed,
+      'members': args.members, 'bootstrap': bool(args.bootstrap),
+      'model_env_options': env_options}
 
   # 1. Random data.
   t = time.perf_counter()
@@ -255,29 +317,41 @@ def run_pipeline(args) -> int:
   t = time.perf_counter()
   train, val = ds.split(seed=args.seed)
   model_dir = os.path.join(out, 'model')
-  model, fit_hist = fit(train, val, SelfModelConfig(**sizes.model_config),
-                        FitConfig(seed=args.seed, **sizes.fit_config),
-                        out_dir=model_dir, progress=progress)
+  model_config = SelfModelConfig(**sizes.model_config)
+  fit_config = FitConfig(seed=args.seed, **sizes.fit_config)
+  if args.members > 1 or args.bootstrap:
+    model, fit_hist = fit_ensemble(
+        train, val, model_config, fit_config, num_members=args.members,
+        bootstrap=args.bootstrap, out_dir=model_dir, progress=progress)
+  else:
+    model, fit_hist = fit(train, val, model_config, fit_config,
+                          out_dir=model_dir, progress=progress)
   timings['fit_s'] = time.perf_counter() - t
   summary['model'] = {'path': model_dir,
                       'best_val': _jsonable(fit_hist.get('best_val')),
                       'best_epoch': _jsonable(fit_hist.get('best_epoch')),
                       'stop_reason': _jsonable(fit_hist.get('stop_reason'))}
-  print(f'[2/4] fitted the self-model ({timings["fit_s"]:.0f} s)')
+  print(f'[2/4] fitted the self-model'
+        f'{f" ensemble of {args.members}" if args.members > 1 else ""} '
+        f'({timings["fit_s"]:.0f} s)')
 
   # 3-4. One policy per task, trained in the model, judged in MJX.
   histories, results = {}, {}
   summary['tasks_results'] = {}
   for task in args.tasks:
     t = time.perf_counter()
-    env = ModelEnv(model, args.robot, task)
+    env = ModelEnv(model, args.robot, task, dataset=train, **env_options)
     artifact, hist = train_policy(env, ppo, progress=progress,
                                   out_dir=os.path.join(out, f'policy_{task}'))
     train_s = time.perf_counter() - t
     t = time.perf_counter()
+    # The model's prediction with the member choice it trained under (no
+    # penalty or halts: those shape the training, not the prediction).
     res = evaluate(artifact, args.robot, task, episodes=episodes,
                    seed=args.seed, episode_length=sizes.eval_episode_length,
-                   self_model=model)
+                   self_model=model, model_env_options={
+                       k: v for k, v in env_options.items()
+                       if k == 'member'})
     eval_s = time.perf_counter() - t
     histories[task], results[task] = hist, res
     summary['tasks_results'][task] = {

@@ -1,0 +1,555 @@
+"""The transfer gap of issue 7: one self-model against an ensemble with its
+uncertainty options, one configuration per command.
+
+Every configuration of a robot trains PPO on task walk inside a model fitted
+to the *same* random tuples (``--data``; collected there once if missing:
+105 rows of 1,000 steps, 100,000 for training and 5,000 for validation),
+evaluates the policy in MJX, and writes one JSON file with the MJX return
+and distance, the return the model predicted for the same policy from the
+same starts, and the transfer gap |predicted - real| / |real|:
+
+  single          one SelfModel (the baseline of the table)
+  mean            an ensemble of K (--members, default 5); the policy sees
+                  the members' mean
+  episode, step   one member drawn per episode / per step
+  penalty         mean, reward -= --penalty x disagreement (MOPO)
+  threshold       mean, the episode ends where the disagreement passes the
+                  --threshold-quantile (0.99) of its values along 100-step
+                  open loops of the validation data (MOReL)
+  dataset_starts  mean, --dataset-starts (0.5) of the episodes start from
+                  training-data states
+
+--member, --penalty, --threshold, --dataset-starts also change any option
+(name the variant with --label). The prediction uses the option's member
+choice without its penalty or threshold (those shape training, not the
+model's forecast); the objective PPO reached is recorded beside it.
+
+The models are fitted once per (robot, seed) and cached in --model-dir
+(``single_s{seed}``, ``ensemble_k{K}_s{seed}``, with ``fit_record.json``), so
+a sweep fits each once: ``--prepare`` does only that (and records the fit
+times, the open-loop errors and the disagreement scale), so that no option's
+command pays for a fit. ``--time-fit`` times a K-member fit against one fit
+(seconds per epoch after the compiling first). ``--summary DIR`` builds the
+table (mean ± std over seeds) from the JSON files.
+
+  python benchmarks/transfer.py --robot halfcheetah --prepare --seed 0
+  python benchmarks/transfer.py --robot halfcheetah --option episode --seed 0
+  python benchmarks/transfer.py --robot halfcheetah --time-fit --time-members 1,5,10
+  python benchmarks/transfer.py --summary runs/transfer/results --out table.md
+  python benchmarks/transfer.py --tiny --option step      # CPU smoke run
+"""
+
+from __future__ import annotations
+
+import argparse
+import glob
+import json
+import math
+import os
+import sys
+import time
+from collections import defaultdict
+from typing import Any
+
+import jax
+import numpy as np
+
+import zsl_jax  # noqa: F401  (installs the brax compat shim)
+
+OPTIONS = ('single', 'mean', 'episode', 'step', 'penalty', 'threshold',
+           'dataset_starts')
+# The robots whose target asks for twice the single model's distance.
+DISTANCE_TARGET = ('halfcheetah', 'ant')
+GAP_TARGET = 0.10
+DISAGREEMENT_QUANTILES = (0.5, 0.9, 0.95, 0.99, 1.0)
+# CPU smoke sizes (the PPO preset, env counts and episode length of
+# data_efficiency.py's TINY, so the tests share MJX compiles).
+TINY = dict(tuples=2_000, rows=20, hidden=32, seq_len=10, members=3,
+            episodes=4, episode_length=20, num_evals=2)
+
+
+# -- data and models ------------------------------------------------------------
+def load_data(args):
+  """(train, val): the robot's dataset at --data, collected if missing."""
+  from zsl_jax import data as data_lib
+  path = args.data or os.path.join(args.work_dir, 'data',
+                                   f'{args.robot}{"_tiny" if args.tiny else ""}'
+                                   '.npz')
+  if not os.path.exists(path):
+    rows, steps = (TINY['rows'], TINY['tuples'] // TINY['rows']) if \
+        args.tiny else (105, 1000)
+    t0 = time.perf_counter()
+    ds = data_lib.collect(args.robot, rows * steps, num_envs=rows,
+                          seed=args.data_seed)
+    ds.save(path, force=True)
+    print(f'collected {ds.num_tuples:,} tuples in '
+          f'{time.perf_counter() - t0:.0f} s -> {path}', file=sys.stderr)
+  ds = data_lib.load(path, robot=args.robot)
+  # 1 row in 21 for validation: 105 rows -> 100 + 5 (100,000 + 5,000).
+  train, val = ds.split(num_val_envs=max(1, round(ds.num_envs / 21)),
+                        seed=args.data_seed)
+  return path, train, val
+
+
+def model_configs(args, train, val):
+  from zsl_jax.selfmodel import FitConfig, SelfModelConfig
+  if args.tiny:
+    return (SelfModelConfig(hidden_size=TINY['hidden'],
+                            decoder_layers=(TINY['hidden'],)),
+            FitConfig(seq_len=TINY['seq_len'], batch_size=32, max_epochs=2,
+                      windows_per_epoch=256, val_windows=128,
+                      val_batch_size=128, patience=2, seed=args.seed))
+  n = 100
+  while n > 5 and not (len(train.window_starts(n)) and
+                       len(val.window_starts(n))):
+    n //= 2  # random hopper episodes rarely last 100 steps
+  return SelfModelConfig(), FitConfig(seq_len=n, seed=args.seed)
+
+
+def model_name(members: int, bootstrap: bool, seed: int) -> str:
+  if members <= 1 and not bootstrap:
+    return f'single_s{seed}'
+  return f'ensemble_k{members}{"_boot" if bootstrap else ""}_s{seed}'
+
+
+def get_model(args, train, val, members: int) -> tuple[Any, dict[str, Any]]:
+  """The cached model of (robot, seed, K), fitted (or resumed) if missing.
+
+  Returns:
+    (the model, its fit record: seconds, best validation, open-loop error,
+    and for an ensemble the disagreement scale on the validation data).
+  """
+  from zsl_jax import selfmodel
+  bootstrap = args.bootstrap and members > 1
+  path = os.path.join(args.model_dir, args.robot,
+                      model_name(members, bootstrap, args.seed))
+  rec_path = os.path.join(path, 'fit_record.json')
+  fingerprint = train.fingerprint()
+  if os.path.isdir(os.path.join(path, 'selfmodel')) and os.path.exists(
+      rec_path):
+    with open(rec_path) as f:
+      record = json.load(f)
+    if record['train_fingerprint'] != fingerprint:
+      raise ValueError(f'{path} was fitted on other data; pass another '
+                       '--model-dir')
+    return selfmodel.load(path), dict(record, cached=True)
+  model_cfg, fit_cfg = model_configs(args, train, val)
+  t0 = time.perf_counter()
+  if members > 1 or bootstrap:
+    model, hist = selfmodel.fit_ensemble(
+        train, val, model_cfg, fit_cfg, num_members=members,
+        bootstrap=bootstrap, out_dir=path, progress=args.progress)
+  else:
+    model, hist = selfmodel.fit(train, val, model_cfg, fit_cfg, out_dir=path,
+                                progress=args.progress)
+  fit_s = time.perf_counter() - t0
+  report = model.evaluate(val, train=train)
+  record = {
+      'path': path, 'members': int(members), 'bootstrap': bool(bootstrap),
+      'train_fingerprint': fingerprint, 'fit_s': fit_s,
+      'epochs_run': hist['epochs_run'], 'best_epoch': hist['best_epoch'],
+      'best_val': hist['best_val'], 'stop_reason': hist['stop_reason'],
+      'resumed_from': hist['resumed_from'],
+      'seconds_per_epoch': _median(hist['seconds'][1:] or hist['seconds']),
+      'open_loop': {k: report[k]['mse'] for k in (
+          'model', 'members', 'stays', 'linear') if k in report},
+      'model_config': model.config.to_dict(),
+      'fit_config': fit_cfg.to_dict()}
+  if members > 1:
+    record['disagreement'] = selfmodel.disagreement_stats(
+        model, val, horizon=fit_cfg.seq_len,
+        quantiles=DISAGREEMENT_QUANTILES)
+  write_json(rec_path, record)
+  return model, dict(record, cached=False)
+
+
+# -- one configuration ------------------------------------------------------------
+def env_options(args, fit_record: dict[str, Any], val, model
+                ) -> dict[str, Any]:
+  """The ModelEnv options of --option with the overrides given."""
+  opts: dict[str, Any] = {}
+  if args.option != 'single':
+    opts['member'] = args.option if args.option in ('episode', 'step') \
+        else 'mean'
+  if args.option == 'penalty':
+    opts['disagreement_penalty'] = 1.0
+  if args.option == 'dataset_starts':
+    opts['dataset_starts'] = 0.5
+  if args.member is not None:
+    opts['member'] = args.member
+  if args.penalty is not None:
+    opts['disagreement_penalty'] = args.penalty
+  if args.dataset_starts is not None:
+    opts['dataset_starts'] = args.dataset_starts
+  if args.halt_penalty is not None:
+    opts['halt_penalty'] = args.halt_penalty
+  if args.threshold is not None:
+    opts['disagreement_threshold'] = args.threshold
+  elif args.option == 'threshold':
+    q = str(args.threshold_quantile)
+    stats = fit_record.get('disagreement', {})
+    if q not in stats.get('quantiles', {}):
+      from zsl_jax.selfmodel import disagreement_stats
+      stats = disagreement_stats(model, val,
+                                 horizon=fit_record['fit_config']['seq_len'],
+                                 quantiles=(args.threshold_quantile,))
+    opts['disagreement_threshold'] = stats['quantiles'][q]
+  return opts
+
+
+def ppo_config(args):
+  from zsl_jax.policy import config as cfg
+  if args.tiny:
+    c = cfg.tiny(seed=args.seed, num_evals=TINY['num_evals'])
+  else:
+    c = cfg.ppo_config(args.robot, seed=args.seed)
+  if args.steps:
+    c = c.replace(num_timesteps=args.steps)
+  c.validate()
+  return c
+
+
+def run_transfer(args) -> dict[str, Any]:
+  """Fit (cached) -> PPO in the model env -> MJX evaluation; a JSON record."""
+  from zsl_jax.policy.evaluate import evaluate, json_summary
+  from zsl_jax.policy.model_env import ModelEnv
+  from zsl_jax.policy.train import train_policy
+  data_path, train, val = load_data(args)
+  members = 1 if args.option == 'single' else args.members
+  model, fit_record = get_model(args, train, val, members)
+  opts = env_options(args, fit_record, val, model)
+  env = ModelEnv(model, args.robot, args.task, dataset=train, **opts)
+  ppo = ppo_config(args)
+  t0 = time.perf_counter()
+  artifact, hist = train_policy(env, ppo, progress=args.progress)
+  ppo_s = time.perf_counter() - t0
+  episodes = args.episodes or (TINY['episodes'] if args.tiny else 16)
+  length = TINY['episode_length'] if args.tiny else None
+  prediction = {k: v for k, v in opts.items() if k == 'member'}
+  t0 = time.perf_counter()
+  res = json_summary(evaluate(artifact, args.robot, args.task,
+                              episodes=episodes, seed=args.seed,
+                              episode_length=length, self_model=model,
+                              model_env_options=prediction))
+  eval_s = time.perf_counter() - t0
+  real, pred = res['policy']['return_mean'], res['model']['return_mean']
+  last = hist[-1] if hist else {}
+  return {
+      'kind': 'transfer', 'robot': args.robot, 'task': args.task,
+      'option': args.option, 'label': args.label or args.option,
+      'seed': int(args.seed), 'tiny': bool(args.tiny), 'data': data_path,
+      'train_tuples': int(train.num_tuples), 'members': int(members),
+      'bootstrap': bool(fit_record['bootstrap']),
+      'model_env_options': opts, 'prediction_options': prediction,
+      'fit': fit_record, 'ppo_s': ppo_s, 'eval_s': eval_s,
+      'model_steps': int(last.get('step', 0)),
+      'mjx_return': real, 'mjx_return_std': res['policy']['return_std'],
+      'distance': res['policy']['distance_mean'],
+      'distance_std': res['policy']['distance_std'],
+      'random_return': res['random']['return_mean'],
+      'random_distance': res['random']['distance_mean'],
+      'model_predicted_return': pred,
+      'model_predicted_distance': res['model']['distance_mean'],
+      'transfer_gap': abs(pred - real) / abs(real) if real else None,
+      'transfer_gap_signed': pred - real,
+      'model_disagreement': res['model'].get('disagreement_mean'),
+      # What PPO optimised (penalised, halted) at its last evaluation.
+      'model_objective_return': _num(last.get('eval/episode_reward')),
+      'model_task_return': _num(last.get('eval/episode_task_reward')),
+      'eval_episodes': int(episodes), 'eval_episode_length':
+          int(res['episode_length']), 'eval': res,
+      'model_curve': {'steps': [int(r['step']) for r in hist],
+                      'return': [_num(r.get('eval/episode_reward'))
+                                 for r in hist]},
+      'ppo_config': ppo.to_json()}
+
+
+def run_prepare(args) -> dict[str, Any]:
+  """Collect (if missing) and fit the single model and the ensemble."""
+  data_path, train, val = load_data(args)
+  out = {'kind': 'prepare', 'robot': args.robot, 'seed': int(args.seed),
+         'tiny': bool(args.tiny), 'data': data_path,
+         'train_tuples': int(train.num_tuples),
+         'val_tuples': int(val.num_tuples)}
+  for name, k in (('single', 1), ('ensemble', args.members)):
+    _, out[name] = get_model(args, train, val, k)
+  return out
+
+
+def run_time_fit(args) -> dict[str, Any]:
+  """Seconds per epoch of one fit and of K-member fits, same data/sizes."""
+  import dataclasses
+  from zsl_jax.selfmodel import fit, fit_ensemble
+  _, train, val = load_data(args)
+  model_cfg, fit_cfg = model_configs(args, train, val)
+  epochs = args.time_epochs
+  # No early stop: every fit runs the same epochs.
+  fit_cfg = dataclasses.replace(fit_cfg, max_epochs=epochs, patience=epochs)
+
+  def timing(hist):
+    secs = hist['seconds']
+    return {'first_epoch_s': secs[0], 'epochs': len(secs),
+            'seconds_per_epoch': _median(secs[1:] or secs)}
+
+  single = timing(fit(train, val, model_cfg, fit_cfg)[1])
+  rows = []
+  for k in args.time_members:
+    t = timing(fit_ensemble(train, val, model_cfg, fit_cfg,
+                            num_members=k)[1])
+    ratio = t['seconds_per_epoch'] / single['seconds_per_epoch']
+    rows.append(dict(t, members=k, ratio_to_one_fit=ratio,
+                     ratio_to_k_fits=ratio / k))
+    print(f'K={k}: {t["seconds_per_epoch"]:.3f} s/epoch, {ratio:.2f}x one '
+          f'fit ({ratio / k:.2f} of {k} fits)', file=sys.stderr)
+  return {'kind': 'time_fit', 'robot': args.robot, 'tiny': bool(args.tiny),
+          'train_tuples': int(train.num_tuples), 'single': single,
+          'ensembles': rows, 'model_config': model_cfg.to_dict(),
+          'fit_config': fit_cfg.to_dict()}
+
+
+# -- the table ------------------------------------------------------------------------
+def _mean_std(xs) -> tuple[float | None, float | None]:
+  xs = [x for x in xs if x is not None and math.isfinite(x)]
+  if not xs:
+    return None, None
+  return float(np.mean(xs)), float(np.std(xs, ddof=1)) if len(xs) > 1 else 0.0
+
+
+def _fmt(m, s, pct: bool = False) -> str:
+  if m is None:
+    return 'n/a'
+  if pct:
+    return f'{100 * m:.1f} ± {100 * s:.1f} %'
+  return f'{m:.4g} ± {s:.2g}'
+
+
+def summarize(folder: str) -> dict[str, Any]:
+  """Groups the transfer JSON files of a folder by (robot, task, label)."""
+  groups: dict[tuple, list] = defaultdict(list)
+  timings = []
+  for path in sorted(glob.glob(os.path.join(folder, '*.json'))):
+    try:
+      with open(path) as f:
+        d = json.load(f)
+    except (OSError, json.JSONDecodeError):
+      continue
+    if not isinstance(d, dict):
+      continue
+    if d.get('kind') == 'transfer':
+      groups[(d['robot'], d['task'], d['label'])].append(d)
+    elif d.get('kind') == 'time_fit':
+      timings.append(d)
+  rows = []
+  for (robot, task, label), runs in sorted(groups.items()):
+    row = {'robot': robot, 'task': task, 'label': label,
+           'option': runs[0]['option'], 'members': runs[0]['members'],
+           'seeds': sorted(r['seed'] for r in runs),
+           'model_env_options': runs[0]['model_env_options']}
+    for k in ('mjx_return', 'distance', 'model_predicted_return',
+              'transfer_gap', 'model_disagreement', 'random_return'):
+      row[k], row[k + '_std'] = _mean_std([r.get(k) for r in runs])
+    rows.append(row)
+  single = {(r['robot'], r['task']): r for r in rows if r['option'] ==
+            'single'}
+  for r in rows:
+    base = single.get((r['robot'], r['task']))
+    r['distance_over_single'] = (
+        r['distance'] / base['distance'] if base and base['distance'] and
+        r['distance'] is not None else None)
+    checks = {'gap': r['transfer_gap'] is not None and
+              r['transfer_gap'] <= GAP_TARGET}
+    if base is not None and r is not base:
+      checks['not_worse'] = (r['mjx_return'] is not None and
+                             r['mjx_return'] >= base['mjx_return'])
+      if r['robot'] in DISTANCE_TARGET:
+        checks['distance_2x'] = (r['distance_over_single'] is not None and
+                                 base['distance'] > 0 and
+                                 r['distance_over_single'] >= 2.0)
+    r['targets'] = checks
+  return {'rows': rows, 'time_fit': timings}
+
+
+def table(summary: dict[str, Any]) -> str:
+  lines = [
+      '| robot | option | K | seeds | MJX return | distance (m) | model '
+      'predicted | transfer gap | disagreement | distance / single | '
+      'targets |',
+      '|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|']
+  for r in summary['rows']:
+    ratio = r['distance_over_single']
+    targets = ', '.join(f'{k} {"yes" if v else "no"}'
+                        for k, v in r['targets'].items())
+    lines.append(
+        f'| {r["robot"]} | {r["label"]} | {r["members"]} | '
+        f'{len(r["seeds"])} | {_fmt(r["mjx_return"], r["mjx_return_std"])} | '
+        f'{_fmt(r["distance"], r["distance_std"])} | '
+        f'{_fmt(r["model_predicted_return"], r["model_predicted_return_std"])}'
+        f' | {_fmt(r["transfer_gap"], r["transfer_gap_std"], pct=True)} | '
+        f'{_fmt(r["model_disagreement"], r["model_disagreement_std"])} | '
+        f'{"n/a" if ratio is None else f"{ratio:.2f}"} | {targets} |')
+  for t in summary['time_fit']:
+    lines += ['', f'Fit time, {t["robot"]} ({t["train_tuples"]:,} tuples): '
+              f'one fit {t["single"]["seconds_per_epoch"]:.3f} s/epoch', '',
+              '| K | s/epoch | × one fit | share of K fits |',
+              '|---:|---:|---:|---:|']
+    for e in t['ensembles']:
+      lines.append(f'| {e["members"]} | {e["seconds_per_epoch"]:.3f} | '
+                   f'{e["ratio_to_one_fit"]:.2f} | '
+                   f'{e["ratio_to_k_fits"]:.2f} |')
+  return '\n'.join(lines)
+
+
+# -- command line ------------------------------------------------------------------
+def _num(x) -> float | None:
+  try:
+    x = float(x)
+  except (TypeError, ValueError):
+    return None
+  return x if math.isfinite(x) else None
+
+
+def _median(xs) -> float | None:
+  return float(np.median(xs)) if len(xs) else None
+
+
+def write_json(path: str, obj: dict[str, Any]) -> None:
+  os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
+  with open(path + '.tmp', 'w') as f:
+    json.dump(obj, f, indent=1)
+  os.replace(path + '.tmp', path)  # a killed run leaves no half file
+
+
+def _int_list(text: str) -> list[int]:
+  try:
+    out = [int(t) for t in text.split(',') if t.strip()]
+  except ValueError:
+    raise argparse.ArgumentTypeError(f'expected integers, got {text!r}') \
+        from None
+  if not out or min(out) < 1:
+    raise argparse.ArgumentTypeError(f'expected positive integers: {text!r}')
+  return out
+
+
+def parse(argv=None) -> argparse.Namespace:
+  p = argparse.ArgumentParser(description=__doc__,
+                              formatter_class=argparse.RawTextHelpFormatter)
+  p.add_argument('--robot', default='halfcheetah')
+  p.add_argument('--task', default='walk')
+  p.add_argument('--option', choices=OPTIONS, default='single')
+  p.add_argument('--label', default=None,
+                 help='name of this setting in the table (default: option)')
+  p.add_argument('--seed', type=int, default=0,
+                 help='model fit, PPO and evaluation seed')
+  p.add_argument('--members', type=int, default=None,
+                 help='ensemble size K (default 5; 3 with --tiny)')
+  p.add_argument('--bootstrap', action='store_true',
+                 help='bootstrap the ensemble members\' windows')
+  p.add_argument('--member', choices=('mean', 'episode', 'step'),
+                 default=None, help='override the option\'s member choice')
+  p.add_argument('--penalty', type=float, default=None,
+                 help='disagreement penalty (the penalty option: 1.0)')
+  p.add_argument('--threshold', type=float, default=None,
+                 help='absolute disagreement threshold')
+  p.add_argument('--threshold-quantile', type=float, default=0.99,
+                 help='the threshold option\'s quantile of the validation '
+                 'disagreement')
+  p.add_argument('--halt-penalty', type=float, default=None)
+  p.add_argument('--dataset-starts', type=float, default=None,
+                 help='fraction of dataset starts (the option: 0.5)')
+  p.add_argument('--steps', type=int, default=None, help='PPO steps')
+  p.add_argument('--episodes', type=int, default=None,
+                 help='MJX evaluation episodes (default 16)')
+  p.add_argument('--data', default=None, help='dataset .npz (collected '
+                 'there if missing; default WORK_DIR/data/ROBOT.npz)')
+  p.add_argument('--data-seed', type=int, default=0)
+  p.add_argument('--work-dir', default='runs/transfer')
+  p.add_argument('--model-dir', default=None,
+                 help='fitted-model cache (default WORK_DIR/models)')
+  p.add_argument('--out-dir', default=None,
+                 help='JSON results (default WORK_DIR/results)')
+  p.add_argument('--prepare', action='store_true',
+                 help='only collect and fit (single and ensemble)')
+  p.add_argument('--time-fit', action='store_true',
+                 help='time K-member fits against one fit')
+  p.add_argument('--time-members', type=_int_list, default=None,
+                 help='K values for --time-fit (default: --members)')
+  p.add_argument('--time-epochs', type=int, default=5)
+  p.add_argument('--summary', default=None, metavar='DIR',
+                 help='build the table from DIR\'s JSON files')
+  p.add_argument('--out', default=None, help='the table (markdown) here')
+  p.add_argument('--json', default=None, help='the summary JSON here')
+  p.add_argument('--force', action='store_true', help='redo a result file')
+  p.add_argument('--progress', action='store_true')
+  p.add_argument('--tiny', action='store_true', help='CPU smoke sizes')
+  args = p.parse_args(argv)
+  if args.members is None:
+    args.members = TINY['members'] if args.tiny else 5
+  if args.members < 2:
+    p.error('--members must be at least 2 (the single option is K = 1)')
+  args.time_members = args.time_members or [args.members]
+  args.model_dir = args.model_dir or os.path.join(args.work_dir, 'models')
+  args.out_dir = args.out_dir or os.path.join(args.work_dir, 'results')
+  return args
+
+
+def use_compilation_cache() -> None:
+  """jax's persistent cache, unless the caller (e.g. the tests) set one."""
+  if not jax.config.jax_compilation_cache_dir:
+    from zsl_jax.policy.train import enable_compilation_cache
+    enable_compilation_cache()
+
+
+def main(argv=None) -> dict[str, Any]:
+  args = parse(argv)
+  if args.summary:
+    summary = summarize(args.summary)
+    text = table(summary)
+    print(text)
+    if args.out:
+      os.makedirs(os.path.dirname(os.path.abspath(args.out)), exist_ok=True)
+      with open(args.out, 'w') as f:
+        f.write(text + '\n')
+    if args.json:
+      write_json(args.json, summary)
+    return summary
+  use_compilation_cache()
+  tiny = '_tiny' if args.tiny else ''
+  if args.prepare:
+    name = f'prepare_{args.robot}_k{args.members}_s{args.seed}{tiny}.json'
+  elif args.time_fit:
+    name = f'time_fit_{args.robot}{tiny}.json'
+  else:
+    name = (f'transfer_{args.robot}_{args.task}_{args.label or args.option}'
+            f'_s{args.seed}{tiny}.json')
+  path = os.path.join(args.out_dir, name)
+  if os.path.exists(path) and not args.force:
+    print(f'{path} exists: skipped', file=sys.stderr)
+    with open(path) as f:
+      return dict(json.load(f), skipped=True, path=path)
+  t0 = time.perf_counter()
+  if args.prepare:
+    result = run_prepare(args)
+  elif args.time_fit:
+    result = run_time_fit(args)
+  else:
+    result = run_transfer(args)
+  from zsl_jax import data as data_lib
+  result.update(total_s=time.perf_counter() - t0,
+                device=str(jax.devices()[0].device_kind),
+                backend=jax.default_backend(), versions=data_lib.versions())
+  write_json(path, result)
+  result['path'] = path
+  if result['kind'] == 'transfer':
+    gap = result['transfer_gap']
+    print(f'{args.robot}/{args.task} {result["label"]} seed {args.seed}: MJX '
+          f'return {result["mjx_return"]:.4g}, distance '
+          f'{result["distance"]:.3g} m, model predicted '
+          f'{result["model_predicted_return"]:.4g}, gap '
+          f'{"n/a" if gap is None else f"{100 * gap:.1f} %"} '
+          f'({result["total_s"]:.0f} s)')
+  print(f'-> {path}')
+  return result
+
+
+if __name__ == '__main__':
+  main()

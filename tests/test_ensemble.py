@@ -1,0 +1,584 @@
+"""Tests of the self-model ensemble and the model env's uncertainty options.
+
+CPU, tiny sizes. The fits share one synthetic linear system laid out as
+hopper data (test_selfmodel's); the model-env tests use random-init
+halfcheetah models (it never falls, so only the time limit ends episodes)
+whose members are planted copies: identical where the test wants agreement,
+perturbed where it wants disagreement. No MJX physics runs here except in
+the transfer benchmark's smoke test.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import importlib.util
+import json
+import math
+import pathlib
+import warnings
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import pytest
+from brax.envs.wrappers import training as brax_wrappers
+
+import zsl_jax
+from zsl_jax import envs
+from zsl_jax.policy.model_env import ModelEnv, initial_states
+from zsl_jax.selfmodel import (EnsembleModel, FitConfig, SelfModel,
+                               SelfModelConfig, checkpoints, disagreement,
+                               disagreement_stats, fit, fit_ensemble, load)
+from zsl_jax.selfmodel.ensemble import bootstrap_starts
+
+
+
+def _sibling(name: str):
+  """A module of this folder (pytest runs in importlib mode: tests/ is not
+  on sys.path)."""
+  path = pathlib.Path(__file__).resolve().parent / f'{name}.py'
+  spec = importlib.util.spec_from_file_location(f'_zsl_{name}', path)
+  mod = importlib.util.module_from_spec(spec)
+  spec.loader.exec_module(mod)
+  return mod
+
+
+# test_selfmodel's synthetic linear system in hopper's layout.
+linear_dataset = _sibling('test_selfmodel').linear_dataset
+SMALL = SelfModelConfig(hidden_size=16, decoder_layers=(16,))
+FIT = FitConfig(seq_len=20, batch_size=16, windows_per_epoch=16 * 8,
+                max_epochs=3, patience=3, learning_rate=3e-3, val_windows=64,
+                val_batch_size=32)
+ROBOT = 'halfcheetah'
+SPEC = envs.sensor_spec(ROBOT)
+D, A = SPEC.size, 6
+
+
+def _same(a, b) -> bool:
+  return all(jax.tree_util.tree_leaves(jax.tree_util.tree_map(
+      lambda x, y: bool(np.array_equal(x, y)), a, b)))
+
+
+def _max_diff(a, b) -> float:
+  return max(float(np.abs(np.asarray(x) - np.asarray(y)).max()) for x, y in
+             zip(jax.tree_util.tree_leaves(a), jax.tree_util.tree_leaves(b)))
+
+
+# -- fitted models, shared ------------------------------------------------------------
+@pytest.fixture(scope='module')
+def split():
+  return linear_dataset(scale=np.linspace(0.1, 10.0, 10)).split(
+      num_val_envs=4)
+
+
+@pytest.fixture(scope='module')
+def single(split):
+  return fit(*split, SMALL, FIT)
+
+
+@pytest.fixture(scope='module')
+def ens1(split):
+  return fit_ensemble(*split, SMALL, FIT, num_members=1)
+
+
+@pytest.fixture(scope='module')
+def ens3(split, tmp_path_factory):
+  out = str(tmp_path_factory.mktemp('ens3') / 'model')
+  model, history = fit_ensemble(*split, SMALL, FIT, num_members=3,
+                                out_dir=out)
+  return model, history, out
+
+
+def test_k1_ensemble_is_the_single_fit(single, ens1, ens3, split):
+  (m, h), (e, g) = single, ens1
+  assert isinstance(e, EnsembleModel) and e.num_members == 1
+  # The vmapped program may round differently from the plain one: float
+  # tolerance, not bit equality (on this CPU they agree to ~1e-7).
+  assert _max_diff(m.params, e.member(0).params) < 1e-5
+  assert _same(m.normalizer, e.normalizer) and _same(m.linear, e.linear)
+  np.testing.assert_allclose([v[0] for v in g['val_seq']], h['val_seq'],
+                             rtol=1e-5)
+  np.testing.assert_allclose([v[0] for v in g['train_loss']],
+                             h['train_loss'], rtol=1e-5)
+  assert g['best_epoch'] == [h['best_epoch']]
+  assert g['stop_reason'] == h['stop_reason']
+  _, val = split
+  s0, acts = jnp.asarray(val.obs[:, 0]), jnp.asarray(val.actions[:, :15])
+  np.testing.assert_allclose(e.imagine(s0, acts), m.imagine(s0, acts),
+                             rtol=1e-4, atol=1e-4)
+  # Member 0 of any ensemble takes fit()'s keys: it is that fit too.
+  assert _max_diff(m.params, ens3[0].member(0).params) < 1e-5
+
+
+def test_members_differ_after_training(ens3, split):
+  model, history, _ = ens3
+  train, val = split
+  k = model.num_members
+  for i in range(k):
+    for j in range(i + 1, k):
+      assert _max_diff(model.member(i).params, model.member(j).params) > 1e-2
+  # Every member learned (validation L_seq fell) ...
+  first, last = np.asarray(history['val_seq'][0]), np.asarray(
+      history['val_seq'][-1])
+  assert first.shape == (k,) and np.all(last < first)
+  # ... and they disagree about held-out open loops.
+  s0, acts = jnp.asarray(val.obs[:, 0]), jnp.asarray(val.actions[:, :15])
+  d = model.disagreement(s0, acts)
+  assert d.shape == (val.num_envs, 15) and float(d.mean()) > 1e-3
+  # The mean's squared error is at most the members' average (convexity):
+  # what evaluate() reports as 'model' and 'members'.
+  report = model.evaluate(val, train=train)
+  json.dumps(report, allow_nan=False)
+  for h in report['horizons']:
+    assert report['model']['mse'][str(h)] <= report['members']['mse'][
+        str(h)] + 1e-9
+  stats = disagreement_stats(model, val, horizon=FIT.seq_len)
+  q = stats['quantiles']
+  assert stats['horizon'] == FIT.seq_len and len(stats['curve']) == 20
+  assert 0 < q['0.5'] <= q['0.9'] <= q['0.99'] <= q['1.0']
+
+
+def test_ensemble_shapes_and_api(ens3, split):
+  model, _, _ = ens3
+  _, val = split
+  k, d, a, hsz = 3, 10, 3, SMALL.hidden_size
+  h = model.init_hidden((5,))
+  assert h['gru'].shape == (k, 5, hsz) and h['state'].shape == (k, 5, d)
+  s0 = jnp.asarray(val.obs[:, 0][:4])
+  acts = jnp.asarray(val.actions[:4, :7])
+  h = model.observe(model.init_hidden((4,)), s0)
+  h2, members = model.predict_members(h, acts[:, 0])
+  assert members.shape == (k, 4, d) and h2['gru'].shape == (k, 4, hsz)
+  _, mean = model.predict(h, acts[:, 0])
+  np.testing.assert_allclose(mean, members.mean(0), rtol=1e-6)
+  assert model.reconstruct(h).shape == (4, d)
+  per = model.imagine_members(s0, acts)
+  assert per.shape == (k, 4, 7, d)
+  np.testing.assert_allclose(per[:, :, 0], members, rtol=1e-5, atol=1e-5)
+  np.testing.assert_allclose(model.imagine(s0, acts), per.mean(0), rtol=1e-5,
+                             atol=1e-5)
+  mu, spread = model.imagine_with_spread(s0, acts)
+  np.testing.assert_allclose(spread, per.std(0), rtol=1e-5, atol=1e-6)
+  assert mu.shape == spread.shape == (4, 7, d)
+  for i in range(k):  # member(i) is that member as a SelfModel
+    np.testing.assert_allclose(model.member(i).imagine(s0, acts), per[i],
+                               rtol=1e-5, atol=1e-5)
+  jitted = jax.jit(lambda m, s, x: m.imagine_members(s, x))(model, s0, acts)
+  np.testing.assert_allclose(jitted, per, rtol=1e-5, atol=1e-5)
+  policy = lambda obs, key: jnp.zeros(obs.shape[:-1] + (a,))
+  states, actions, mem = model.rollout(policy, s0, 6, jax.random.PRNGKey(0),
+                                       return_members=True)
+  assert states.shape == (4, 6, d) and actions.shape == (4, 6, a)
+  assert mem.shape == (k, 4, 6, d)
+  np.testing.assert_allclose(states, mem.mean(0), rtol=1e-5, atol=1e-6)
+  np.testing.assert_allclose(mem, model.imagine_members(s0, actions),
+                             rtol=1e-4, atol=1e-4)
+
+
+def test_disagreement_definition():
+  # Two members 2 apart in every dim: std 1 per dim, mean over dims 1.
+  x = jnp.stack([jnp.zeros((4, 3)), 2 * jnp.ones((4, 3))])
+  np.testing.assert_allclose(disagreement(x), np.ones(4))
+  # One dim of three disagrees: a third of it.
+  y = x.at[:, :, 1:].set(0.0)
+  np.testing.assert_allclose(disagreement(y), np.full(4, 1 / 3), rtol=1e-6)
+  assert float(disagreement(jnp.ones((1, 2, 3))).max()) == 0.0  # K = 1
+
+
+def test_save_load_round_trip(ens3, single, split, tmp_path):
+  model, _, out = ens3
+  for loaded in (load(out), EnsembleModel.load(out),
+                 load(model.save(str(tmp_path / 'copy')))):
+    assert isinstance(loaded, EnsembleModel) and loaded.num_members == 3
+    assert loaded.config == model.config
+    assert _same((model.params, model.normalizer, model.linear),
+                 (loaded.params, loaded.normalizer, loaded.linear))
+  # The training checkpoint reloads as an ensemble too.
+  assert _same(checkpoints.load_training_model(out).params, model.params)
+  with pytest.raises(ValueError, match='ensemble of 3'):
+    SelfModel.load(out)
+  path = single[0].save(str(tmp_path / 'single'))
+  assert isinstance(load(str(tmp_path / 'single')), SelfModel)
+  with pytest.raises(ValueError, match='single self-model'):
+    EnsembleModel.load(str(tmp_path / 'single'))
+  assert pathlib.Path(path).is_dir()
+  # A fit of another kind or K refuses the folder.
+  train, val = split
+  with pytest.raises(ValueError, match='ensemble of 3.*single model'):
+    fit(train, val, SMALL, FIT, out_dir=out)
+  with pytest.raises(ValueError, match='ensemble of 3.*ensemble of 2'):
+    fit_ensemble(train, val, SMALL, FIT, num_members=2, out_dir=out)
+
+
+class _Interrupt(Exception):
+  pass
+
+
+def test_resume_and_divergence(ens3, split, tmp_path):
+  whole, hist, _ = ens3
+  train, val = split
+  out = str(tmp_path / 'resume')
+
+  def stop(epoch, metrics):
+    if epoch == 1:
+      raise _Interrupt
+
+  with pytest.raises(_Interrupt):
+    fit_ensemble(train, val, SMALL, FIT, num_members=3, out_dir=out,
+                 progress_fn=stop)
+  again, h2 = fit_ensemble(train, val, SMALL, FIT, num_members=3,
+                           out_dir=out)
+  assert h2['resumed_from'] == 2 and h2['val_seq'] == hist['val_seq']
+  assert _same(again.params, whole.params)
+  # A learning rate that blows every member up: the fit stops, warns and
+  # keeps the params of the epoch before.
+  more = dataclasses.replace(FIT, max_epochs=4, patience=4,
+                             learning_rate=1e30, grad_clip=1e30)
+  with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter('always')
+    model, h3 = fit_ensemble(train, val, SMALL, more, num_members=3,
+                             out_dir=out)
+  assert h3['stop_reason'].startswith('diverged in epoch 3'), h3
+  assert any('diverged' in str(w.message) for w in caught)
+  assert len(h3['val_seq']) == 3 and _same(model.params, whole.params)
+
+
+def test_bootstrap(split):
+  starts = np.arange(20).reshape(10, 2)
+  b = bootstrap_starts(starts, 3, seed=0)
+  assert b.shape == (3, 10, 2)
+  assert all(set(map(tuple, m)) <= set(map(tuple, starts)) for m in b)
+  assert not np.array_equal(b[0], b[1])  # each member its own resample
+  assert len({tuple(r) for r in b[0]}) < 10  # with replacement
+  np.testing.assert_array_equal(b, bootstrap_starts(starts, 3, seed=0))
+  one = dataclasses.replace(FIT, max_epochs=1)
+  model, history = fit_ensemble(*split, SMALL, one, num_members=2,
+                                bootstrap=True)
+  assert history['bootstrap'] and model.num_members == 2
+  assert np.all(np.isfinite(history['val_seq'][0]))
+
+
+# -- the model env with planted members -------------------------------------------------
+def _base() -> SelfModel:
+  config = SMALL.for_data(ROBOT, SPEC.names, D, A)
+  return SelfModel.create(config, jax.random.PRNGKey(0))
+
+
+def _with(model: SelfModel, fn) -> SelfModel:
+  params = jax.tree_util.tree_map(lambda x: x, model.params)
+  return model.replace(params=fn(params))
+
+
+def _offset(c):
+  """Member whose decoder output is shifted by c in every (normalised) dim."""
+  def fn(p):
+    p['decoder']['out']['bias'] = p['decoder']['out']['bias'] + c
+    return p
+  return fn
+
+
+def _action0(scale):
+  """Member whose predictor reads action dim 0 differently: the same model
+  wherever action[0] == 0, another one elsewhere."""
+  def fn(p):
+    for gate in ('ir', 'iz', 'in'):
+      k = p['predictor'][gate]['kernel']
+      p['predictor'][gate]['kernel'] = k.at[0].add(scale)
+    return p
+  return fn
+
+
+@pytest.fixture(scope='module')
+def planted():
+  base = _base()
+  return {
+      'same': EnsembleModel.from_members([base] * 3),
+      'offset': EnsembleModel.from_members(
+          [base, _with(base, _offset(0.3)), _with(base, _offset(-0.3))]),
+      'action0': EnsembleModel.from_members(
+          [base, _with(base, _action0(2.0)), _with(base, _action0(-2.0))]),
+      'four': EnsembleModel.from_members(
+          [_with(base, _offset(0.2 * i)) for i in range(4)]),
+  }
+
+
+def _obs0():
+  return jnp.zeros((D,)).at[SPEC.index('z')].set(0.6)
+
+
+def _one_step(env, action, key=0):
+  state = env.reset_from(_obs0(), jax.random.PRNGKey(key))
+  return jax.jit(env.step)(state, action)
+
+
+def test_disagreement_metric_is_the_std_across_members(planted):
+  env = ModelEnv(planted['offset'], ROBOT, 'walk')
+  nxt = _one_step(env, jnp.zeros(A))
+  # Offsets 0, +c, -c in every normalised dim: std c * sqrt(2 / 3).
+  np.testing.assert_allclose(nxt.metrics['disagreement'],
+                             0.3 * math.sqrt(2 / 3), rtol=1e-4)
+  same = _one_step(ModelEnv(planted['same'], ROBOT, 'walk'), jnp.zeros(A))
+  assert float(same.metrics['disagreement']) < 1e-6
+  # The mean of the offsets is 0: the mean prediction is the base model's.
+  np.testing.assert_allclose(nxt.obs, same.obs, rtol=1e-5, atol=1e-5)
+
+
+def test_penalty_and_threshold_act_where_members_disagree(planted):
+  model = planted['action0']
+  plain = ModelEnv(model, ROBOT, 'walk')
+  penal = ModelEnv(model, ROBOT, 'walk', disagreement_penalty=2.0)
+  halt = ModelEnv(model, ROBOT, 'walk', disagreement_threshold=0.05,
+                  halt_penalty=1.5)
+  agree, differ = jnp.zeros(A).at[1].set(0.5), jnp.zeros(A).at[0].set(1.0)
+  for action, disagrees in ((agree, False), (differ, True)):
+    p, q, r = (_one_step(e, action) for e in (plain, penal, halt))
+    d = float(p.metrics['disagreement'])
+    assert (d > 0.05) == disagrees, d
+    if not disagrees:
+      assert d < 1e-6
+    # The penalty: reward -= 2 * disagreement, the task reward unchanged.
+    np.testing.assert_allclose(q.reward, p.reward - 2.0 * d, rtol=1e-5,
+                               atol=1e-6)
+    np.testing.assert_allclose(q.metrics['task_reward'], p.reward, rtol=1e-6)
+    np.testing.assert_allclose(q.obs, p.obs)
+    # The threshold: the episode ends there, that step earns -halt_penalty.
+    assert float(r.done) == float(disagrees)
+    assert float(r.metrics['halted']) == float(disagrees)
+    assert float(r.reward) == (-1.5 if disagrees else float(p.reward))
+    assert float(p.done) == 0.0
+
+
+def test_member_choice_steps_that_member(planted):
+  model = planted['four']
+  for mode in ('episode', 'step'):
+    env = ModelEnv(model, ROBOT, 'walk', member=mode)
+    seen = set()
+    for key in range(8):
+      nxt = _one_step(env, jnp.full(A, 0.3), key)
+      k = int(nxt.pipeline_state.member)
+      seen.add(k)
+      h = model.member(k).observe(model.member(k).init_hidden(()), _obs0())
+      _, want = model.member(k).predict(h, jnp.full(A, 0.3))
+      np.testing.assert_allclose(nxt.obs, want, rtol=1e-5, atol=1e-5)
+    assert len(seen) > 1, (mode, seen)
+
+
+@pytest.fixture(scope='module')
+def cheetah_data():
+  # Random states of halfcheetah's layout: row starts, a reset at t = 5.
+  e, t = 6, 10
+  rng = np.random.default_rng(0)
+  dones = np.zeros((e, t), bool)
+  dones[:, 4] = True
+  meta = {'robot': ROBOT, 'sensor_names': list(SPEC.names), 'action_size': A}
+  return zsl_jax.data.Dataset(
+      obs=rng.normal(size=(e, t, D)).astype(np.float32),
+      actions=rng.uniform(-1, 1, (e, t, A)).astype(np.float32),
+      next_obs=rng.normal(size=(e, t, D)).astype(np.float32), dones=dones,
+      terminated=dones.copy(), meta=meta)
+
+
+def _run_wrapped(env, num_envs=8, episodes=10, length=3):
+  """Steps brax's training wrappers (auto-reset after ``length`` steps);
+  returns per step the members [T, E], done [T, E] and obs [T, E, D]."""
+  wrapped = brax_wrappers.wrap(env, episode_length=length)
+  state = jax.jit(wrapped.reset)(jax.random.split(jax.random.PRNGKey(3),
+                                                  num_envs))
+  step = jax.jit(wrapped.step)
+  members, dones, obs = [], [], []
+  for _ in range(episodes * length):
+    state = step(state, jnp.full((num_envs, A), 0.3))
+    members.append(np.asarray(state.pipeline_state.member))
+    dones.append(np.asarray(state.done))
+    obs.append(np.asarray(state.obs))
+  return np.array(members), np.array(dones), np.array(obs)
+
+
+def test_episode_member_is_redrawn_after_auto_reset(planted, cheetah_data):
+  env = ModelEnv(planted['four'], ROBOT, 'walk', reset='dataset',
+                 dataset=cheetah_data, member='episode')
+  members, dones, _ = _run_wrapped(env)
+  length = 3
+  assert np.all(dones[length - 1::length] == 1)
+  assert np.all(dones[np.arange(len(dones)) % length != length - 1] == 0)
+  # One member per episode: steps 1 and 2 of each episode agree (step 3 is
+  # the done step, whose state the auto-reset has restored).
+  per_episode = members[0::length]  # [episodes, envs]
+  np.testing.assert_array_equal(per_episode, members[1::length])
+  # ... and a new draw per episode, not the first reset's forever: every
+  # slot sees more than one member over its 10 episodes.
+  for slot in per_episode.T:
+    assert len(set(slot.tolist())) > 1, slot
+  assert set(per_episode.ravel().tolist()) == {0, 1, 2, 3}
+
+
+def test_step_member_changes_within_an_episode(planted, cheetah_data):
+  env = ModelEnv(planted['four'], ROBOT, 'walk', reset='dataset',
+                 dataset=cheetah_data, member='step')
+  members, _, _ = _run_wrapped(env, episodes=2, length=10)
+  for slot in members[:9].T:  # the first episode's steps
+    assert len(set(slot.tolist())) > 1, slot
+
+
+def test_dataset_starts_every_episode(planted, cheetah_data):
+  data_states = cheetah_data.obs.reshape(-1, D)
+  starts = initial_states(cheetah_data)
+  env = ModelEnv(planted['same'], ROBOT, 'walk', reset='dataset',
+                 dataset=cheetah_data, dataset_starts=1.0)
+  _, dones, obs = _run_wrapped(env)
+  restarts = obs[dones == 1]  # the auto-reset's restored obs
+  dist = np.abs(restarts[:, None] - data_states[None]).max(-1).min(-1)
+  assert np.all(dist < 1e-6)  # all are dataset states ...
+  from_starts = np.abs(restarts[:, None] - starts[None]).max(-1).min(-1)
+  assert np.mean(from_starts > 1e-6) > 0.5  # ... mostly not episode starts
+  # Drawn anew per episode, not one per slot forever.
+  per_slot = obs[2::3]  # [episodes, envs, D]
+  for e in range(per_slot.shape[1]):
+    assert len({tuple(np.round(x, 5)) for x in per_slot[:, e]}) > 1
+  # With a fraction of 0 the restarts are the data's episode starts only.
+  env0 = ModelEnv(planted['same'], ROBOT, 'walk', reset='dataset',
+                  dataset=cheetah_data, dataset_starts=0.0)
+  _, dones, obs = _run_wrapped(env0, episodes=4)
+  restarts = obs[dones == 1]
+  assert np.all(np.abs(restarts[:, None] - starts[None]).max(-1).min(-1)
+                < 1e-6)
+
+
+def test_single_model_env_is_unchanged_and_options_checked(planted,
+                                                           cheetah_data):
+  base = _base()
+  env = ModelEnv(base, ROBOT, 'walk')
+  state = env.reset_from(_obs0())
+  nxt = env.step(state, jnp.full(A, 0.3))
+  assert state.info == {} and 'disagreement' not in nxt.metrics
+  h = base.observe(base.init_hidden(()), _obs0())
+  _, want = base.predict(h, jnp.full(A, 0.3))
+  np.testing.assert_array_equal(nxt.obs, want)
+  # K = 1 ensemble: the same steps (to float rounding), disagreement 0.
+  one = ModelEnv(EnsembleModel.from_members([base]), ROBOT, 'walk')
+  n1 = one.step(one.reset_from(_obs0()), jnp.full(A, 0.3))
+  np.testing.assert_allclose(n1.obs, nxt.obs, rtol=1e-5, atol=1e-6)
+  assert float(n1.metrics['disagreement']) == 0.0
+  for kw in ({'member': 'episode'}, {'disagreement_penalty': 1.0},
+             {'disagreement_threshold': 0.1}):
+    with pytest.raises(ValueError, match='needs an ensemble'):
+      ModelEnv(base, ROBOT, 'walk', **kw)
+  ens = planted['same']
+  for kw, match in (({'member': 'sometimes'}, 'member'),
+                    ({'disagreement_penalty': -1.0}, 'penalty'),
+                    ({'disagreement_threshold': 0.0}, 'threshold'),
+                    ({'dataset_starts': 1.5}, 'dataset_starts'),
+                    ({'dataset_starts': 0.5}, 'need a dataset')):
+    with pytest.raises(ValueError, match=match):
+      ModelEnv(ens, ROBOT, 'walk', **kw)
+  # dataset_starts needs no ensemble.
+  ModelEnv(base, ROBOT, 'walk', dataset=cheetah_data, dataset_starts=0.5)
+
+
+# -- CLI -------------------------------------------------------------------------
+def test_cli_fit_members_and_flags(tmp_path, capsys):
+  from zsl_jax import cli
+  from zsl_jax.policy.cli import model_env_options
+  path = linear_dataset(num_envs=20, steps=40).save(str(tmp_path / 'd.npz'))
+  out = tmp_path / 'ens'
+  assert cli.main(['fit', '--data', path, '--out', str(out), '--epochs', '2',
+                   '--batch-size', '16', '--seq-len', '20', '--hidden', '16',
+                   '--windows-per-epoch', '64', '--members', '2',
+                   '--no-progress']) == 0
+  assert 'disagreement' in capsys.readouterr().out
+  report = json.loads((out / 'open_loop_error.json').read_text())
+  assert report['fit']['num_members'] == 2 and 'members' in report
+  assert report['disagreement']['quantiles']['0.99'] > 0
+  assert isinstance(load(str(out)), EnsembleModel)
+  parser = cli.build_parser()
+  args = parser.parse_args(['train', '--model', 'm', '--task', 'walk',
+                            '--member', 'step', '--dataset-starts', '0.5'])
+  assert model_env_options(args) == {'member': 'step', 'dataset_starts': 0.5}
+  args = parser.parse_args(['train', '--model', 'm', '--task', 'walk'])
+  assert model_env_options(args) == {}  # only what the user set
+  args = parser.parse_args(['run', '--robot', 'ant', '--members', '5',
+                            '--disagreement-penalty', '0.5'])
+  assert args.members == 5 and model_env_options(args) == {
+      'disagreement_penalty': 0.5}
+  # Uncertainty options without an ensemble: refused before any work.
+  assert cli.main(['run', '--robot', 'hopper', '--tiny', '--member', 'step',
+                   '--out', str(tmp_path / 'run')]) == 2
+  assert '--members' in capsys.readouterr().err
+
+
+# -- the benchmark -------------------------------------------------------------------
+def _transfer_module():
+  path = pathlib.Path(__file__).resolve().parents[1] / 'benchmarks' / \
+      'transfer.py'
+  spec = importlib.util.spec_from_file_location('bench_transfer', path)
+  mod = importlib.util.module_from_spec(spec)
+  spec.loader.exec_module(mod)
+  return mod
+
+
+def test_transfer_benchmark_tiny(tmp_path):
+  bench = _transfer_module()
+  data = linear_dataset(num_envs=21, steps=60).save(str(tmp_path / 'd.npz'))
+  common = ['--tiny', '--robot', 'hopper', '--data', data, '--work-dir',
+            str(tmp_path / 'work')]
+  # Every option at once on the ensemble: the threshold (calibrated),
+  # member per episode, a penalty and dataset starts.
+  argv = common + ['--option', 'threshold', '--member', 'episode',
+                   '--penalty', '0.5', '--dataset-starts', '0.5', '--label',
+                   'combo']
+  result = bench.main(argv)
+  path = pathlib.Path(result['path'])
+  written = json.loads(path.read_text())
+  assert written == json.loads(json.dumps({k: v for k, v in result.items()
+                                           if k != 'path'}))
+  assert written['kind'] == 'transfer' and written['members'] == 3
+  opts = written['model_env_options']
+  assert opts['member'] == 'episode' and opts['disagreement_penalty'] == 0.5
+  assert opts['dataset_starts'] == 0.5
+  assert opts['disagreement_threshold'] == pytest.approx(
+      written['fit']['disagreement']['quantiles']['0.99'])
+  assert written['prediction_options'] == {'member': 'episode'}
+  for k in ('mjx_return', 'distance', 'model_predicted_return',
+            'random_return', 'model_disagreement', 'ppo_s'):
+    assert isinstance(written[k], float) and math.isfinite(written[k]), k
+  gap = written['transfer_gap']
+  assert gap == pytest.approx(abs(written['model_predicted_return'] -
+                                  written['mjx_return']) /
+                              abs(written['mjx_return']))
+  assert written['model_steps'] > 0 and not written['fit']['cached']
+  # The same configuration again is skipped; the fitted model is cached.
+  assert bench.main(argv)['skipped']
+  models = tmp_path / 'work' / 'models' / 'hopper'
+  assert (models / 'ensemble_k3_s0' / 'fit_record.json').exists()
+  timing = bench.main(common + ['--time-fit', '--time-members', '2',
+                                '--time-epochs', '2'])
+  (row,) = timing['ensembles']
+  assert row['members'] == 2 and row['ratio_to_one_fit'] > 0
+
+
+def test_transfer_summary(tmp_path):
+  bench = _transfer_module()
+
+  def run(label, seed, ret, dist, pred, option=None):
+    rec = {'kind': 'transfer', 'robot': 'halfcheetah', 'task': 'walk',
+           'label': label, 'option': option or label, 'seed': seed,
+           'members': 1 if label == 'single' else 5, 'mjx_return': ret,
+           'distance': dist, 'model_predicted_return': pred,
+           'transfer_gap': abs(pred - ret) / abs(ret), 'random_return': 0.0,
+           'model_disagreement': None, 'model_env_options': {}}
+    bench.write_json(str(tmp_path / f'{label}_{seed}.json'), rec)
+
+  for s in range(3):
+    run('single', s, 10.0 + s, 1.0, 30.0)
+    run('episode', s, 30.0, 2.5, 32.0)
+  summary = bench.main(['--summary', str(tmp_path), '--out',
+                        str(tmp_path / 't.md')])
+  rows = {r['label']: r for r in summary['rows']}
+  assert rows['single']['mjx_return'] == pytest.approx(11.0)
+  assert rows['single']['mjx_return_std'] == pytest.approx(1.0)
+  assert rows['episode']['distance_over_single'] == pytest.approx(2.5)
+  assert rows['episode']['targets'] == {'gap': True, 'not_worse': True,
+                                        'distance_2x': True}
+  assert rows['single']['targets'] == {'gap': False}
+  text = (tmp_path / 't.md').read_text()
+  assert '| halfcheetah | episode | 5 | 3 |' in text

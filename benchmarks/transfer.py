@@ -26,13 +26,15 @@ model's forecast); the objective PPO reached is recorded beside it.
 
 The models are fitted once per (robot, seed) and cached in --model-dir
 (``single_s{seed}``, ``ensemble_k{K}_s{seed}``, with ``fit_record.json``), so
-a sweep fits each once: ``--prepare`` does only that (and records the fit
-times, the open-loop errors and the disagreement scale), so that no option's
-command pays for a fit. ``--time-fit`` times a K-member fit against one fit
+a sweep fits each once: ``--prepare`` does only that for the model of
+``--option`` (the single model, or the ensemble for any other option) and
+records the fit times, the open-loop errors and the disagreement scale, so
+that no option's command pays for a fit. ``--time-fit`` times a K-member fit against one fit
 (seconds per epoch after the compiling first). ``--summary DIR`` builds the
 table (mean ± std over seeds) from the JSON files.
 
-  python benchmarks/transfer.py --robot halfcheetah --prepare --seed 0
+  python benchmarks/transfer.py --robot halfcheetah --prepare --option single --seed 0
+  python benchmarks/transfer.py --robot halfcheetah --prepare --option mean --seed 0
   python benchmarks/transfer.py --robot halfcheetah --option episode --seed 0
   python benchmarks/transfer.py --robot halfcheetah --time-fit --time-members 1,5,10
   python benchmarks/transfer.py --summary runs/transfer/results --out table.md
@@ -265,15 +267,16 @@ def run_transfer(args) -> dict[str, Any]:
 
 
 def run_prepare(args) -> dict[str, Any]:
-  """Collect (if missing) and fit the single model and the ensemble."""
+  """Collect (if missing) and fit the model --option needs: the single
+  model for 'single', the K-member ensemble for every other option."""
   data_path, train, val = load_data(args)
-  out = {'kind': 'prepare', 'robot': args.robot, 'seed': int(args.seed),
-         'tiny': bool(args.tiny), 'data': data_path,
-         'train_tuples': int(train.num_tuples),
-         'val_tuples': int(val.num_tuples)}
-  for name, k in (('single', 1), ('ensemble', args.members)):
-    _, out[name] = get_model(args, train, val, k)
-  return out
+  members = 1 if args.option == 'single' else args.members
+  _, record = get_model(args, train, val, members)
+  return {'kind': 'prepare', 'robot': args.robot, 'seed': int(args.seed),
+          'tiny': bool(args.tiny), 'data': data_path,
+          'train_tuples': int(train.num_tuples),
+          'val_tuples': int(val.num_tuples), 'members': members,
+          'fit': record}
 
 
 def run_time_fit(args) -> dict[str, Any]:
@@ -468,7 +471,8 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--out-dir', default=None,
                  help='JSON results (default WORK_DIR/results)')
   p.add_argument('--prepare', action='store_true',
-                 help='only collect and fit (single and ensemble)')
+                 help='only collect and fit the model of --option (single, '
+                 'or the ensemble for any other option)')
   p.add_argument('--time-fit', action='store_true',
                  help='time K-member fits against one fit')
   p.add_argument('--time-members', type=_int_list, default=None,
@@ -515,7 +519,9 @@ def main(argv=None) -> dict[str, Any]:
   use_compilation_cache()
   tiny = '_tiny' if args.tiny else ''
   if args.prepare:
-    name = f'prepare_{args.robot}_k{args.members}_s{args.seed}{tiny}.json'
+    members = 1 if args.option == 'single' else args.members
+    name = (f'prepare_{args.robot}_'
+            f'{model_name(members, args.bootstrap, args.seed)}{tiny}.json')
   elif args.time_fit:
     name = f'time_fit_{args.robot}{tiny}.json'
   else:

@@ -546,10 +546,16 @@ def test_transfer_benchmark_tiny(tmp_path):
                                   written['mjx_return']) /
                               abs(written['mjx_return']))
   assert written['model_steps'] > 0 and not written['fit']['cached']
-  # The same configuration again is skipped; the fitted model is cached.
+  # The same configuration again is skipped; the fitted model is cached
+  # (--prepare of an ensemble option finds it), the single one is not yet.
   assert bench.main(argv)['skipped']
   models = tmp_path / 'work' / 'models' / 'hopper'
   assert (models / 'ensemble_k3_s0' / 'fit_record.json').exists()
+  prep = bench.main(common + ['--prepare', '--option', 'mean'])
+  assert prep['members'] == 3 and prep['fit']['cached']
+  prep = bench.main(common + ['--prepare', '--option', 'single'])
+  assert prep['members'] == 1 and not prep['fit']['cached']
+  assert 'disagreement' not in prep['fit'] and prep['fit']['open_loop']
   timing = bench.main(common + ['--time-fit', '--time-members', '2',
                                 '--time-epochs', '2'])
   (row,) = timing['ensembles']

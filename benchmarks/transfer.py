@@ -70,7 +70,7 @@ TINY = dict(tuples=2_000, rows=20, hidden=32, seq_len=10, members=3,
             episodes=4, episode_length=20, num_evals=2)
 
 
-# -- data and models ------------------------------------------------------------
+# -- data and models -----------------------------------------------------------
 def load_data(args):
   """(train, val): the robot's dataset at --data, collected if missing."""
   from zsl_jax import data as data_lib
@@ -165,7 +165,7 @@ def get_model(args, train, val, members: int) -> tuple[Any, dict[str, Any]]:
   return model, dict(record, cached=False)
 
 
-# -- one configuration ------------------------------------------------------------
+# -- one configuration ---------------------------------------------------------
 def env_options(args, fit_record: dict[str, Any], val, model
                 ) -> dict[str, Any]:
   """The ModelEnv options of --option with the overrides given."""
@@ -310,7 +310,7 @@ def run_time_fit(args) -> dict[str, Any]:
           'fit_config': fit_cfg.to_dict()}
 
 
-# -- the table ------------------------------------------------------------------------
+# -- the table -----------------------------------------------------------------
 def _mean_std(xs) -> tuple[float | None, float | None]:
   xs = [x for x in xs if x is not None and math.isfinite(x)]
   if not xs:
@@ -402,7 +402,7 @@ def table(summary: dict[str, Any]) -> str:
   return '\n'.join(lines)
 
 
-# -- command line ------------------------------------------------------------------
+# -- command line --------------------------------------------------------------
 def _num(x) -> float | None:
   try:
     x = float(x)

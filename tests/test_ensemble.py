@@ -64,7 +64,7 @@ def _max_diff(a, b) -> float:
              zip(jax.tree_util.tree_leaves(a), jax.tree_util.tree_leaves(b)))
 
 
-# -- fitted models, shared ------------------------------------------------------------
+# -- fitted models, shared -----------------------------------------------------
 @pytest.fixture(scope='module')
 def split():
   return linear_dataset(scale=np.linspace(0.1, 10.0, 10)).split(
@@ -258,7 +258,7 @@ def test_bootstrap(split):
   assert np.all(np.isfinite(history['val_seq'][0]))
 
 
-# -- the model env with planted members -------------------------------------------------
+# -- the model env with planted members ----------------------------------------
 def _base() -> SelfModel:
   config = SMALL.for_data(ROBOT, SPEC.names, D, A)
   return SelfModel.create(config, jax.random.PRNGKey(0))
@@ -306,9 +306,9 @@ def _obs0():
   return jnp.zeros((D,)).at[SPEC.index('z')].set(0.6)
 
 
-def _one_step(env, action, key=0):
+def _one_step(env, action, key=0, step=None):
   state = env.reset_from(_obs0(), jax.random.PRNGKey(key))
-  return jax.jit(env.step)(state, action)
+  return (step or jax.jit(env.step))(state, action)
 
 
 def test_disagreement_metric_is_the_std_across_members(planted):
@@ -352,9 +352,10 @@ def test_member_choice_steps_that_member(planted):
   model = planted['four']
   for mode in ('episode', 'step'):
     env = ModelEnv(model, ROBOT, 'walk', member=mode)
+    step = jax.jit(env.step)
     seen = set()
     for key in range(8):
-      nxt = _one_step(env, jnp.full(A, 0.3), key)
+      nxt = _one_step(env, jnp.full(A, 0.3), key, step)
       k = int(nxt.pipeline_state.member)
       seen.add(k)
       h = model.member(k).observe(model.member(k).init_hidden(()), _obs0())
@@ -475,7 +476,7 @@ def test_single_model_env_is_unchanged_and_options_checked(planted,
   ModelEnv(base, ROBOT, 'walk', dataset=cheetah_data, dataset_starts=0.5)
 
 
-# -- CLI -------------------------------------------------------------------------
+# -- CLI -----------------------------------------------------------------------
 def test_cli_fit_members_and_flags(tmp_path, capsys):
   from zsl_jax import cli
   from zsl_jax.policy.cli import model_env_options
@@ -506,7 +507,7 @@ def test_cli_fit_members_and_flags(tmp_path, capsys):
   assert '--members' in capsys.readouterr().err
 
 
-# -- the benchmark -------------------------------------------------------------------
+# -- the benchmark -------------------------------------------------------------
 def _transfer_module():
   path = pathlib.Path(__file__).resolve().parents[1] / 'benchmarks' / \
       'transfer.py'

@@ -51,7 +51,10 @@ from zsl_jax.selfmodel.model import (Hidden, SelfModel, SelfModelConfig,
 from zsl_jax.selfmodel.normalizer import Normalizer
 from zsl_jax.selfmodel.training import FitConfig
 
-_METRICS = training_lib._METRICS  # pylint: disable=protected-access
+# The fit's own helpers (data checks, validation windows, resume checks),
+# so an ensemble fit refuses and resumes exactly as fit() does.
+# pylint: disable=protected-access
+_METRICS = training_lib._METRICS
 
 
 # -- helpers ----------------------------------------------------------------
@@ -464,9 +467,9 @@ def fit_ensemble(train, val, model_config: SelfModelConfig | None = None,
   config = (model_config or SelfModelConfig()).for_data(
       train.robot, train.sensor_names, train.state_size, train.action_size)
   n = fit_config.seq_len
-  training_lib._check_data(train, val, n)  # pylint: disable=protected-access
+  training_lib._check_data(train, val, n)
   starts = training_lib.all_starts(train, n)
-  val_starts = training_lib._val_starts(val, fit_config)  # pylint: disable=protected-access
+  val_starts = training_lib._val_starts(val, fit_config)
   if val_starts.size == 0:
     raise ValueError('no validation windows')
   if bootstrap:
@@ -496,7 +499,7 @@ def fit_ensemble(train, val, model_config: SelfModelConfig | None = None,
     if mngr is not None:
       last, record = checkpoints.read_record(mngr)
       if last is not None:
-        training_lib._check_resume(  # pylint: disable=protected-access
+        training_lib._check_resume(
             record, config, fit_config, train, val, out_dir,
             num_members=k_members, bootstrap=bootstrap)
         state = checkpoints.restore_training(mngr, last, state)

@@ -1,6 +1,7 @@
 """Packaging: the wheel maps envs/ to zsl_jax.envs; the brax compat shim."""
 
 import os
+import pathlib
 import subprocess
 import sys
 import zipfile
@@ -71,3 +72,17 @@ def test_compat_shim_replicates_onto_devices(monkeypatch):
 def test_shim_is_installed_on_import():
   assert hasattr(jax, 'device_put_replicated')
   assert zsl_jax.__version__
+
+
+def test_envs_import_from_the_repository_root():
+  # python -c / python -m from a checkout put the tree's zsl_jax first on
+  # sys.path; zsl_jax.envs must still be the envs/ folder.
+  root = pathlib.Path(ROOT)
+  code = ('import zsl_jax, zsl_jax.envs, zsl_jax.envs.robots as r; '
+          'print(zsl_jax.__file__); print(zsl_jax.envs.__file__); '
+          'print(r.__file__)')
+  out = subprocess.run([sys.executable, '-c', code], cwd=root, check=True,
+                       capture_output=True, text=True).stdout.split()
+  assert out[0] == str(root / 'zsl_jax' / '__init__.py')
+  assert out[1] == str(root / 'envs' / '__init__.py')
+  assert out[2] == str(root / 'envs' / 'robots.py')

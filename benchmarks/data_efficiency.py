@@ -40,9 +40,9 @@ import time
 from typing import Any, Callable
 
 import jax
-import numpy as np
 
 import zsl_jax  # noqa: F401  (installs the brax compat shim)
+from zsl_jax.jsonio import finite, write_json
 
 SIZES = (1_000, 10_000, 100_000)
 # Sample-efficient real-env PPO (see the module docstring for why).
@@ -128,7 +128,7 @@ def fit_model(robot: str, tuples: int, seed: int, tiny: bool
       'rows': int(ds.num_envs), 'steps_per_row': int(ds.steps_per_env),
       'collect_s': collect_s, 'fit_s': fit_s,
       'fit_epochs': len(hist['seconds']), 'best_epoch': hist['best_epoch'],
-      'best_val': _num(hist['best_val']), 'stop_reason': hist['stop_reason'],
+      'best_val': finite(hist['best_val']), 'stop_reason': hist['stop_reason'],
       'model_config': model.config.to_dict(), 'fit_config': fit_cfg.to_dict()}
   return model, record
 
@@ -150,19 +150,12 @@ def baseline_ppo_config(robot: str, seed: int, tiny: bool,
                         num_timesteps=real_steps or 1_000_000)
 
 
-def _num(x) -> float | None:
-  try:
-    x = float(x)
-  except (TypeError, ValueError):
-    return None
-  return x if math.isfinite(x) else None
-
 
 def curve(history: list[dict[str, float]]) -> dict[str, list]:
   """The learning curve of a ``train_policy`` history (env steps, return)."""
   return {'steps': [int(r['step']) for r in history],
-          'return': [_num(r.get('eval/episode_reward')) for r in history],
-          'return_std': [_num(r.get('eval/episode_reward_std'))
+          'return': [finite(r.get('eval/episode_reward')) for r in history],
+          'return_std': [finite(r.get('eval/episode_reward_std'))
                          for r in history],
           'wall_s': [float(r['wall_s']) for r in history]}
 
@@ -255,12 +248,6 @@ def out_path(out_dir: str, kind: str, robot: str, task: str, seed: int,
     name = f'model_{robot}_{task}_n{tuples}_s{seed}.json'
   return os.path.join(out_dir, name)
 
-
-def write_json(path: str, obj: dict[str, Any]) -> None:
-  os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-  with open(path + '.tmp', 'w') as f:
-    json.dump(obj, f, indent=1)
-  os.replace(path + '.tmp', path)  # a killed run leaves no half file
 
 
 def parse(argv=None) -> argparse.Namespace:

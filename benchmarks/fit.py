@@ -63,6 +63,12 @@ def parse(argv=None) -> argparse.Namespace:
                  help='decoder widths, comma separated (default: --hidden)')
   p.add_argument('--target', choices=('delta', 'state'), default=None)
   p.add_argument('--label', default=None, help='a name for this setting')
+  p.add_argument('--members', type=int, default=1,
+                 help='K > 1: an ensemble of K fitted together '
+                 '(zsl_jax.selfmodel.ensemble.fit_ensemble); the open-loop '
+                 'errors are the mean\'s, with one member\'s beside them')
+  p.add_argument('--bootstrap', action='store_true',
+                 help='with --members: each member on its own resample')
   p.add_argument('--seed', type=int, default=0)
   p.add_argument('--tiny', action='store_true',
                  help='tiny sizes for a CPU smoke run')
@@ -98,18 +104,28 @@ def bench_one(robot: str | None, args) -> dict[str, Any]:
   t0 = time.perf_counter()
 
   def log(epoch, m):
-    print(f'epoch {epoch}: loss {m["train_loss"]:.4g} train_seq '
-          f'{m["train_seq"]:.4g} val_seq {m["val_seq"]:.4g} val_single '
-          f'{m.get("val_single", float("nan")):.4g} ({m["seconds"]:.2f} s, '
+    # An ensemble's metrics are per-member lists: the line shows their mean.
+    v = {k: float(np.mean(m[k])) for k in (
+        'train_loss', 'train_seq', 'val_seq', 'val_single')}
+    print(f'epoch {epoch}: loss {v["train_loss"]:.4g} train_seq '
+          f'{v["train_seq"]:.4g} val_seq {v["val_seq"]:.4g} val_single '
+          f'{v["val_single"]:.4g} ({m["seconds"]:.2f} s, '
           f'{m["windows_per_s"]:.0f} windows/s)', flush=True)
 
-  model, history = fit(train, val, model_config, fit_config,
-                       progress_fn=log if args.verbose else None)
+  if args.members > 1 or args.bootstrap:
+    from zsl_jax.selfmodel.ensemble import fit_ensemble
+    model, history = fit_ensemble(
+        train, val, model_config, fit_config, num_members=args.members,
+        bootstrap=args.bootstrap, progress_fn=log if args.verbose else None)
+  else:
+    model, history = fit(train, val, model_config, fit_config,
+                         progress_fn=log if args.verbose else None)
   fit_s = time.perf_counter() - t0
   report = model.evaluate(val, train=train)
   secs = history['seconds']
   wps = history['windows_per_s'][1:] or history['windows_per_s']
-  best = history['best_epoch']
+  # The plateau of an ensemble: its last member's best epoch.
+  best = int(np.max(history['best_epoch']))
   return {
       'robot': ds.robot, 'tuples': ds.num_tuples,
       'train_tuples': train.num_tuples, 'val_tuples': val.num_tuples,
@@ -122,8 +138,10 @@ def bench_one(robot: str | None, args) -> dict[str, Any]:
       'time_to_plateau_s': float(sum(secs[:best + 1])) if best >= 0 else None,
       'stop_reason': history['stop_reason'],
       'best_val': history['best_val'],
-      'open_loop': {k: report[k]['mse'] for k in ('model', 'stays',
-                                                  'linear')},
+      'open_loop': {k: report[k]['mse'] for k in ('model', 'members',
+                                                  'stays', 'linear')
+                    if k in report},
+      'members': args.members, 'bootstrap': args.bootstrap,
       'horizons': report['horizons'], 'notes': report['notes'],
       'model_config': model.config.to_dict(),
       'fit_config': fit_config.to_dict(), 'label': args.label,
@@ -142,10 +160,11 @@ def table(results) -> str:
         f'{r["windows_per_s"]:.0f} windows/s, plateau (best epoch '
         f'{r["best_epoch"]}) after {r["time_to_plateau_s"]:.1f} s; '
         f'{r["stop_reason"]}')
-    lines.append('  horizon       model       stays      linear')
+    cols = [k for k in ('model', 'members', 'stays', 'linear')
+            if k in r['open_loop']]
+    lines.append('  horizon' + ''.join(f'{k:>12}' for k in cols))
     for h in r['horizons']:
-      vals = [r['open_loop'][k][str(h)] for k in ('model', 'stays',
-                                                  'linear')]
+      vals = [r['open_loop'][k][str(h)] for k in cols]
       lines.append(f'  {h:>7}' + ''.join(
           f'{v:>12.4g}' if v is not None else f'{"n/a":>12}' for v in vals))
   return '\n'.join(lines)

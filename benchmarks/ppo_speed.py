@@ -47,6 +47,7 @@ import jax.numpy as jnp
 from brax.envs import base as brax_base
 
 import zsl_jax  # noqa: F401  (installs the brax compat shim)
+from zsl_jax.jsonio import finite, write_json
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import data_efficiency as de  # noqa: E402  (the pipeline's stages)
@@ -124,7 +125,7 @@ def timing(rows: list[dict[str, float]], total_s: float) -> dict[str, Any]:
           'sps_train': sps_train, 'compile_s': compile_s,
           'wall_to_n_s': total_s, 'timed_steps': int(steps),
           'timed_wall_s': wall, 'timed_eval_s': eval_s,
-          'final_return': de._num(rows[-1].get('eval/episode_reward'))}
+          'final_return': finite(rows[-1].get('eval/episode_reward'))}
 
 
 def speed_config(robot: str, num_envs: int, args):
@@ -208,7 +209,7 @@ def bench_pipeline(args) -> dict[str, Any]:
       'real_ppo': {
           'real_steps': int(rows[-1]['step']) if rows else 0,
           'wall_s': real_wall, 'reached': reached,
-          'mjx_return': de._num(rows[-1].get('eval/episode_reward'))
+          'mjx_return': finite(rows[-1].get('eval/episode_reward'))
           if rows else None, 'curve': de.curve(rows),
           'max_real_steps': real_cfg.num_timesteps},
       'ppo_config': ppo.to_json()}
@@ -279,7 +280,7 @@ def main(argv=None) -> dict[str, Any]:
   else:
     def save(rows):
       if args.out:
-        de.write_json(args.out, dict(result, rows=rows))
+        write_json(args.out, dict(result, rows=rows))
 
     result['rows'] = rows = bench_speed(args, save)
     print(f'\nPPO env steps/s on {result["device"]}, {args.robot}/'
@@ -295,7 +296,7 @@ def main(argv=None) -> dict[str, Any]:
       print('| | ratios | ' + ', '.join(
           f'{k} {row[k]:.3f}' for k in row if '_over_' in k) + ' | | | | |')
   if args.out:
-    de.write_json(args.out, result)
+    write_json(args.out, result)
   return result
 
 

@@ -25,7 +25,6 @@ from __future__ import annotations
 import argparse
 import glob
 import json
-import math
 import os
 from collections import defaultdict
 from typing import Any

@@ -22,7 +22,6 @@ from __future__ import annotations
 
 import argparse
 import json
-import os
 import platform
 import sys
 import time
@@ -32,6 +31,7 @@ import jax.numpy as jnp
 
 import zsl_jax  # noqa: F401  (installs the brax compat shim)
 from zsl_jax import data, envs
+from zsl_jax.jsonio import write_json
 
 BRAX_NAMES = {'hopper': 'hopper', 'halfcheetah': 'halfcheetah',
               'walker2d': 'walker2d', 'ant': 'ant', 'humanoid': 'humanoid'}
@@ -112,9 +112,7 @@ def main(argv=None) -> dict:
 
   def save():
     if args.out:
-      with open(args.out + '.tmp', 'w') as f:
-        json.dump(result, f, indent=1)
-      os.replace(args.out + '.tmp', args.out)
+      write_json(args.out, result)
 
   ours = {r: envs.make(r) for r in robots}
   xml = {r: envs.RobotEnv(envs.get_robot(r).replace(

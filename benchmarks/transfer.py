@@ -57,6 +57,7 @@ import jax
 import numpy as np
 
 import zsl_jax  # noqa: F401  (installs the brax compat shim)
+from zsl_jax.jsonio import finite, write_json
 
 OPTIONS = ('single', 'mean', 'episode', 'step', 'penalty', 'threshold',
            'dataset_starts')
@@ -256,12 +257,12 @@ def run_transfer(args) -> dict[str, Any]:
       'transfer_gap_signed': pred - real,
       'model_disagreement': res['model'].get('disagreement_mean'),
       # What PPO optimised (penalised, halted) at its last evaluation.
-      'model_objective_return': _num(last.get('eval/episode_reward')),
-      'model_task_return': _num(last.get('eval/episode_task_reward')),
+      'model_objective_return': finite(last.get('eval/episode_reward')),
+      'model_task_return': finite(last.get('eval/episode_task_reward')),
       'eval_episodes': int(episodes), 'eval_episode_length':
           int(res['episode_length']), 'eval': res,
       'model_curve': {'steps': [int(r['step']) for r in hist],
-                      'return': [_num(r.get('eval/episode_reward'))
+                      'return': [finite(r.get('eval/episode_reward'))
                                  for r in hist]},
       'ppo_config': ppo.to_json()}
 
@@ -403,23 +404,10 @@ def table(summary: dict[str, Any]) -> str:
 
 
 # -- command line --------------------------------------------------------------
-def _num(x) -> float | None:
-  try:
-    x = float(x)
-  except (TypeError, ValueError):
-    return None
-  return x if math.isfinite(x) else None
-
 
 def _median(xs) -> float | None:
   return float(np.median(xs)) if len(xs) else None
 
-
-def write_json(path: str, obj: dict[str, Any]) -> None:
-  os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)
-  with open(path + '.tmp', 'w') as f:
-    json.dump(obj, f, indent=1)
-  os.replace(path + '.tmp', path)  # a killed run leaves no half file
 
 
 def _int_list(text: str) -> list[int]:

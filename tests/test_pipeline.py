@@ -5,8 +5,6 @@ from __future__ import annotations
 import json
 import os
 
-import pytest
-
 from zsl_jax import cli
 from zsl_jax.policy.train import load_policy
 

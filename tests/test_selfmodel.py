@@ -342,7 +342,8 @@ def test_cli_fit(split, tmp_path, capsys):
   assert rc == 2 and 'seq_len' in capsys.readouterr().err
 
 
-def test_benchmark_smoke(tmp_path):
+@pytest.mark.parametrize('extra', [[], ['--members', '2', '--verbose']])
+def test_benchmark_smoke(tmp_path, extra):
   path = pathlib.Path(__file__).resolve().parents[1] / 'benchmarks' / 'fit.py'
   spec = importlib.util.spec_from_file_location('bench_fit', path)
   bench = importlib.util.module_from_spec(spec)
@@ -351,14 +352,18 @@ def test_benchmark_smoke(tmp_path):
       str(tmp_path / 'd.npz'))
   out = tmp_path / 'bench.json'
   result = bench.main(['--tiny', '--data', data_path, '--hidden', '16',
-                       '--out', str(out)])
+                       '--out', str(out)] + extra)
   written = json.loads(out.read_text())
   assert written == json.loads(json.dumps(result))
   (r,) = written['results']
   assert r['robot'] == 'hopper' and r['epochs'] == 2
   assert r['windows_per_s'] > 0 and r['time_to_plateau_s'] > 0
-  assert set(r['open_loop']) == {'model', 'stays', 'linear'}
+  # An ensemble scores its mean, and one member beside it.
+  assert set(r['open_loop']) == {'model', 'stays', 'linear'} | (
+      {'members'} if extra else set())
   assert set(r['open_loop']['model']) == {'1', '10'}
+  assert r['members'] == (2 if extra else 1)
+  assert len(r['history']['val_seq']) == 2
 
 
 def test_evaluate_horizon_no_window_reaches(model):
@@ -374,7 +379,6 @@ def test_evaluate_horizon_no_window_reaches(model):
 
 @pytest.mark.parametrize('weight_decay', [0.0, 1e-2])
 def test_cosine_schedule_ends_at_final_fraction(weight_decay):
-  import optax
   from zsl_jax.selfmodel.training import make_optimizer
   cfg = FitConfig(learning_rate=1e-2, lr_schedule='cosine', max_epochs=3,
                   batch_size=4, windows_per_epoch=8, lr_final_fraction=0.1,

@@ -1,4 +1,4 @@
-"""benchmarks/throughput.py and solver_check.py end to end at tiny sizes."""
+"""benchmarks/throughput.py and divergence.py end to end at tiny sizes."""
 
 import importlib.util
 import json
@@ -24,9 +24,9 @@ def test_throughput_tiny(tmp_path):
   assert row['ours_over_pybullet'] == row['ours_sps'] / 3.7e3
 
 
-def test_solver_check_tiny():
+def test_divergence_tiny():
   spec = importlib.util.spec_from_file_location(
-      'solver_check', ROOT / 'benchmarks' / 'solver_check.py')
+      'divergence', ROOT / 'benchmarks' / 'divergence.py')
   mod = importlib.util.module_from_spec(spec)
   spec.loader.exec_module(mod)
   rep = mod.main(['--robot', 'hopper', '--steps', '2', '--num-envs', '2'])
@@ -36,3 +36,11 @@ def test_solver_check_tiny():
   # Same resets: the two settings start from the same state and differ by
   # little after one step.
   assert 0 <= rep['difference'][1] < 0.1
+  # The robot against itself, its first action nudged: identical without a
+  # nudge, apart with one.
+  same = mod.main(['--robot', 'hopper', '--steps', '2', '--num-envs', '2',
+                   '--mode', 'perturb', '--eps', '0'])
+  assert same['difference'][1] == 0.0
+  nudged = mod.main(['--robot', 'hopper', '--steps', '2', '--num-envs', '2',
+                     '--mode', 'perturb', '--eps', '0.5'])
+  assert nudged['difference'][1] > 0.0

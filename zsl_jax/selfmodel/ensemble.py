@@ -41,7 +41,6 @@ import jax.numpy as jnp
 import numpy as np
 from flax import struct
 
-from zsl_jax import data as data_lib
 from zsl_jax.selfmodel import checkpoints
 from zsl_jax.selfmodel import training as training_lib
 from zsl_jax.selfmodel.evaluation import fit_linear
@@ -575,20 +574,16 @@ def fit_ensemble(train, val, model_config: SelfModelConfig | None = None,
         stop_reason = (f'plateau: no validation improvement in '
                        f'{fit_config.patience} epochs for any member (best '
                        f'epochs {early["best_epoch"]})')
-      if mngr is not None:
-        checkpoints.save_training(
-            mngr, epoch,
-            {'params': params, 'opt_state': opt_state,
-             'best_params': best_params, 'normalizer': normalizer,
-             'linear': linear, 'rng': state['rng']},
-            dict(record_base, epoch=epoch, step=step, early_stop=early,
-                 history=history, stop_reason=stop_reason))
-      if bar is not None:
-        bar.update(1)
-        bar.set_postfix(loss=f'{np.mean(metrics["train_loss"]):.4f}',
-                        val_seq=f'{np.mean(metrics["val_seq"]):.4f}')
-      if progress_fn is not None:
-        progress_fn(epoch - 1, metrics)
+      training_lib.end_epoch(
+          mngr, epoch,
+          {'params': params, 'opt_state': opt_state,
+           'best_params': best_params, 'normalizer': normalizer,
+           'linear': linear, 'rng': state['rng']},
+          dict(record_base, epoch=epoch, step=step, early_stop=early,
+               history=history, stop_reason=stop_reason),
+          bar, {'loss': f'{np.mean(metrics["train_loss"]):.4f}',
+                'val_seq': f'{np.mean(metrics["val_seq"]):.4f}'},
+          progress_fn, metrics)
     if bar is not None:
       bar.close()
     if stop_reason is None:

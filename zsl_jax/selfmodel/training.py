@@ -356,6 +356,24 @@ def _check_resume(record, config, fit_config, train, val, out_dir,
                      'change on resume')
 
 
+
+def end_epoch(mngr, epoch: int, tree: dict[str, Any], record: dict[str, Any],
+              bar, postfix: dict[str, Any],
+              progress_fn: Callable[[int, dict[str, Any]], None] | None,
+              metrics: dict[str, Any]) -> None:
+  """What every fit does after an epoch: checkpoint, progress bar, callback.
+
+  Shared by :func:`fit` and ``ensemble.fit_ensemble``; ``epoch`` counts the
+  epochs done (the callback gets the 0-based index of the one just run).
+  """
+  if mngr is not None:
+    checkpoints.save_training(mngr, epoch, tree, record)
+  if bar is not None:
+    bar.update(1)
+    bar.set_postfix(**postfix)
+  if progress_fn is not None:
+    progress_fn(epoch - 1, metrics)
+
 def fit(train, val, model_config: SelfModelConfig | None = None,
         fit_config: FitConfig | None = None, out_dir: str | None = None,
         progress_fn: Callable[[int, dict[str, Any]], None] | None = None,
@@ -480,21 +498,16 @@ def fit(train, val, model_config: SelfModelConfig | None = None,
         stop_reason = (f'plateau: no validation improvement in '
                        f'{fit_config.patience} epochs (best epoch '
                        f'{early["best_epoch"]})')
-      if mngr is not None:
-        checkpoints.save_training(
-            mngr, epoch,
-            {'params': params, 'opt_state': opt_state,
-             'best_params': best_params, 'normalizer': normalizer,
-             'linear': linear, 'rng': state['rng']},
-            dict(record_base, epoch=epoch, step=step, early_stop=early,
-                 history=history, stop_reason=stop_reason))
-      if bar is not None:
-        bar.update(1)
-        bar.set_postfix(loss=f'{metrics["train_loss"]:.4f}',
-                        val_seq=f'{metrics["val_seq"]:.4f}',
-                        best=early['best_epoch'])
-      if progress_fn is not None:
-        progress_fn(epoch - 1, metrics)
+      end_epoch(
+          mngr, epoch,
+          {'params': params, 'opt_state': opt_state,
+           'best_params': best_params, 'normalizer': normalizer,
+           'linear': linear, 'rng': state['rng']},
+          dict(record_base, epoch=epoch, step=step, early_stop=early,
+               history=history, stop_reason=stop_reason),
+          bar, {'loss': f'{metrics["train_loss"]:.4f}',
+                'val_seq': f'{metrics["val_seq"]:.4f}',
+                'best': early['best_epoch']}, progress_fn, metrics)
     if bar is not None:
       bar.close()
     if stop_reason is None:

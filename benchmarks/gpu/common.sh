@@ -1,0 +1,24 @@
+# Sourced by the sweep scripts here. Sets R (the checkout), O (a scratch
+# results folder, tarred into $OUT/NAME.tgz by `finish`), runs from /tmp
+# (python -c from a checkout's root would import its tree) and keeps XLA from
+# taking the whole GPU, so that several jobs share one card.
+set -u
+R="$(cd "$(dirname "${BASH_SOURCE[0]}")/../.." && pwd)"
+NAME="${NAME:-$(basename "$0" .sh)}"
+O="${O:-/tmp/zsl_$NAME}"
+OUT="${OUT:-$O.out}"
+mkdir -p "$O" "$OUT"
+export XLA_PYTHON_CLIENT_PREALLOCATE=false
+export ZSL_JAX_CACHE="${ZSL_JAX_CACHE:-/tmp/zsl_xla_cache}"
+T0=$(date +%s)
+cd /tmp
+python3 -c "import jax, brax, mujoco, flax, optax, zsl_jax; print('jax', jax.__version__, 'brax', brax.__version__, 'mujoco', mujoco.__version__, 'flax', flax.__version__, 'optax', optax.__version__, 'zsl_jax', zsl_jax.__version__, jax.devices())" > "$O/versions.txt" 2>&1
+zsl() { python3 -c 'import sys; from zsl_jax.cli import main; sys.exit(main(sys.argv[1:]))' "$@"; }
+elapsed() { echo $(( $(date +%s) - T0 )); }
+left() { echo $(( ${LIMIT:-540} - $(elapsed) )); }   # seconds left to this call
+# Waits (at most $2 seconds) for a file another job writes.
+wait_for() { local i; for i in $(seq "$2"); do [ -f "$1" ] && return 0; sleep 1; done; return 1; }
+finish() {
+  tar czf "$OUT/$NAME.tgz" -C "$(dirname "$O")" "$(basename "$O")"
+  echo "[$NAME] $(elapsed) s; results in $OUT/$NAME.tgz"
+}

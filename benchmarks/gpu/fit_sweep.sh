@@ -4,7 +4,10 @@
 # 4x the data, side by side on one GPU (their windows/s are not solo figures).
 #   OUT=... bash benchmarks/gpu/fit_sweep.sh        (TINY=1: CPU dry run)
 source "$(dirname "$0")/common.sh"
-if [ "${TINY:-0}" = 1 ]; then S=2000; BIG=4000; E=(--tiny); else S=105000; BIG=420000; E=(--epochs ${EPOCHS:-25} --patience 100); fi
+if [ "${TINY:-0}" = 1 ]; then S=2000; BIG=4000; E=(--tiny); K=(); else
+  S=105000; BIG=420000; E=(--epochs ${EPOCHS:-25} --patience 100)
+  K=(--epochs 12)  # an epoch of 5 members costs about 5 of one
+fi
 zsl collect --robot halfcheetah --steps $S --seed 0 --out $O/hc.npz --no-progress > $O/collect_hc.log 2>&1 &
 zsl collect --robot ant --steps $S --seed 0 --out $O/ant.npz --no-progress > $O/collect_ant.log 2>&1 &
 zsl collect --robot halfcheetah --steps $BIG --seed 1 --out $O/hc_big.npz --no-progress > $O/collect_hc_big.log 2>&1 &
@@ -19,10 +22,10 @@ fit hc_wd0.03 $O/hc.npz halfcheetah --weight-decay 0.03
 fit hc_wd0.3 $O/hc.npz halfcheetah --weight-decay 0.3
 fit hc_h128 $O/hc.npz halfcheetah --hidden 128
 fit hc_h512 $O/hc.npz halfcheetah --hidden 512
-fit hc_k5 $O/hc.npz halfcheetah --members 5
+fit hc_k5 $O/hc.npz halfcheetah --members 5 "${K[@]}"
 fit hc_4x $O/hc_big.npz halfcheetah
 fit ant_default $O/ant.npz ant
-fit ant_k5 $O/ant.npz ant --members 5
+fit ant_k5 $O/ant.npz ant --members 5 "${K[@]}"
 wait
 python3 - "$O" <<'PY' | tee $O/table.txt
 import glob, json, os, re, sys

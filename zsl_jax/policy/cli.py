@@ -139,12 +139,8 @@ def register(sub) -> None:
                  help='evaluation episodes per policy')
   p.add_argument('--force', action='store_true',
                  help='reuse a run folder that already has a summary.json')
-  p.add_argument('--members', type=positive_int, default=1,
-                 help='fit an ensemble of this many self-models (default 1: '
-                 'one model)')
-  p.add_argument('--bootstrap', action='store_true',
-                 help='each ensemble member fits its own resample of the '
-                 'training windows')
+  from zsl_jax.selfmodel.cli import add_ensemble_args
+  add_ensemble_args(p)
   _add_model_env_args(p)
   _add_ppo_args(p)
   p.set_defaults(func=run_pipeline)

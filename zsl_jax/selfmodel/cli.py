@@ -59,14 +59,19 @@ def register(subparsers) -> None:
                  help='decoder predicts the change of state or the state')
   p.add_argument('--val-fraction', type=float, default=0.05,
                  help='share of env rows held out for validation')
+  add_ensemble_args(p)
+  p.add_argument('--no-progress', action='store_true')
+  p.set_defaults(func=run)
+
+
+def add_ensemble_args(p) -> None:
+  """--members K and --bootstrap (zsl fit and zsl run)."""
   p.add_argument('--members', type=positive_int, default=1,
                  help='fit an ensemble of this many self-models together '
                  '(default 1: one model)')
   p.add_argument('--bootstrap', action='store_true',
                  help='each ensemble member fits its own resample (with '
                  'replacement) of the training windows')
-  p.add_argument('--no-progress', action='store_true')
-  p.set_defaults(func=run)
 
 
 def configs_from_args(args) -> tuple[Any, Any]:

@@ -150,7 +150,6 @@ def baseline_ppo_config(robot: str, seed: int, tiny: bool,
                         num_timesteps=real_steps or 1_000_000)
 
 
-
 def curve(history: list[dict[str, float]]) -> dict[str, list]:
   """The learning curve of a ``train_policy`` history (env steps, return)."""
   return {'steps': [int(r['step']) for r in history],
@@ -247,7 +246,6 @@ def out_path(out_dir: str, kind: str, robot: str, task: str, seed: int,
   else:
     name = f'model_{robot}_{task}_n{tuples}_s{seed}.json'
   return os.path.join(out_dir, name)
-
 
 
 def parse(argv=None) -> argparse.Namespace:

@@ -41,6 +41,7 @@ TINY = dict(steps=2000, num_envs=10, epochs=2, hidden=32, batch_size=16,
 
 
 def parse(argv=None) -> argparse.Namespace:
+  from zsl_jax.selfmodel.cli import add_config_args
   p = argparse.ArgumentParser(description=__doc__.split('\n\n')[0])
   p.add_argument('--robot', default='hopper')
   p.add_argument('--all', action='store_true', help='every robot')
@@ -48,27 +49,10 @@ def parse(argv=None) -> argparse.Namespace:
                  help='use this dataset .npz instead of collecting')
   p.add_argument('--steps', type=int, default=100_000, help='tuples')
   p.add_argument('--num-envs', type=int, default=100)
-  p.add_argument('--epochs', type=int, default=None, help='max epochs')
-  p.add_argument('--hidden', type=int, default=None)
-  p.add_argument('--batch-size', type=int, default=None)
-  p.add_argument('--seq-len', type=int, default=None)
-  p.add_argument('--windows-per-epoch', type=int, default=None)
-  p.add_argument('--patience', type=int, default=None)
-  p.add_argument('--lr', type=float, default=None, help='learning rate')
-  p.add_argument('--lr-schedule', choices=('constant', 'cosine'),
-                 default=None)
-  p.add_argument('--weight-decay', type=float, default=None)
-  p.add_argument('--grad-clip', type=float, default=None)
-  p.add_argument('--decoder', default=None,
-                 help='decoder widths, comma separated (default: --hidden)')
-  p.add_argument('--target', choices=('delta', 'state'), default=None)
+  # zsl fit's flags (only those given override the configs' defaults);
+  # here --decoder defaults to --hidden.
+  add_config_args(p)
   p.add_argument('--label', default=None, help='a name for this setting')
-  p.add_argument('--members', type=int, default=1,
-                 help='K > 1: an ensemble of K fitted together '
-                 '(zsl_jax.selfmodel.ensemble.fit_ensemble); the open-loop '
-                 'errors are the mean\'s, with one member\'s beside them')
-  p.add_argument('--bootstrap', action='store_true',
-                 help='with --members: each member on its own resample')
   p.add_argument('--seed', type=int, default=0)
   p.add_argument('--tiny', action='store_true',
                  help='tiny sizes for a CPU smoke run')

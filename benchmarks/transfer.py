@@ -409,7 +409,6 @@ def _median(xs) -> float | None:
   return float(np.median(xs)) if len(xs) else None
 
 
-
 def _int_list(text: str) -> list[int]:
   try:
     out = [int(t) for t in text.split(',') if t.strip()]

@@ -39,11 +39,21 @@ def register(subparsers) -> None:
       'dataset written by `zsl collect`; resumes a fit found in --out.')
   p.add_argument('--data', required=True, help='dataset .npz')
   p.add_argument('--out', required=True, help='model/checkpoint folder')
+  add_config_args(p)
+  p.add_argument('--seed', type=int, default=None)
+  p.add_argument('--val-fraction', type=float, default=0.05,
+                 help='share of env rows held out for validation')
+  p.add_argument('--no-progress', action='store_true')
+  p.set_defaults(func=run)
+
+
+def add_config_args(p) -> None:
+  """The flags of SelfModelConfig, FitConfig and the ensemble (zsl fit and
+  benchmarks/fit.py); a flag left out stays None: the config's default."""
   p.add_argument('--epochs', type=int, default=None, help='max epochs')
   p.add_argument('--batch-size', type=int, default=None)
   p.add_argument('--seq-len', type=int, default=None,
                  help='open-loop window n of the sequence loss')
-  p.add_argument('--seed', type=int, default=None)
   p.add_argument('--lr', type=float, default=None, help='learning rate')
   p.add_argument('--lr-schedule', choices=('constant', 'cosine'),
                  default=None, help='learning-rate schedule over the epochs')
@@ -57,11 +67,7 @@ def register(subparsers) -> None:
                  help='decoder hidden widths, comma separated (e.g. 256)')
   p.add_argument('--target', choices=('delta', 'state'), default=None,
                  help='decoder predicts the change of state or the state')
-  p.add_argument('--val-fraction', type=float, default=0.05,
-                 help='share of env rows held out for validation')
   add_ensemble_args(p)
-  p.add_argument('--no-progress', action='store_true')
-  p.set_defaults(func=run)
 
 
 def add_ensemble_args(p) -> None:

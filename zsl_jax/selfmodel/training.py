@@ -173,6 +173,12 @@ def _windows_batch(arrays, starts, n, normalizer):
   return normalize_batch(normalizer, s0, acts, targets, mask)
 
 
+# What make_optimizer reads; the cosine schedule's length reads the second.
+_OPT_FIELDS = ('learning_rate', 'grad_clip', 'lr_schedule', 'weight_decay')
+_SCHEDULE_FIELDS = ('lr_final_fraction', 'max_epochs', 'windows_per_epoch',
+                    'batch_size')
+
+
 def make_epoch_fn(config: SelfModelConfig, fit_config: FitConfig,
                   data_parallel: bool = True):
   """A jitted function running one epoch (cached: fits of the same sizes,
@@ -196,16 +202,15 @@ def make_epoch_fn(config: SelfModelConfig, fit_config: FitConfig,
   # averages the gradients); otherwise one device, as before.
   mesh = (sharding_lib.mesh_for(fit_config.batch_size) if data_parallel
           else None)
-  # Only what the optimiser reads keys the cache (with seq_len and batch).
-  opt_fields = {k: getattr(fit_config, k) for k in _OPT_FIELDS}
+  # Only what the optimiser reads keys the cache (with seq_len and batch),
+  # so a resumed fit with another max_epochs reuses the compiled epoch
+  # unless a cosine schedule stretches with it.
+  names = _OPT_FIELDS + (_SCHEDULE_FIELDS if fit_config.lr_schedule ==
+                         'cosine' else ())
+  opt_fields = {k: getattr(fit_config, k) for k in names}
   return _epoch_fn(config, fit_config.seq_len, fit_config.batch_size,
                    fit_config.num_batches, tuple(sorted(opt_fields.items())),
                    mesh)
-
-
-_OPT_FIELDS = ('learning_rate', 'grad_clip', 'lr_schedule',
-               'lr_final_fraction', 'weight_decay', 'max_epochs',
-               'windows_per_epoch', 'batch_size')
 
 
 @functools.lru_cache(maxsize=16)
@@ -356,7 +361,6 @@ def _check_resume(record, config, fit_config, train, val, out_dir,
                      'change on resume')
 
 
-
 def end_epoch(mngr, epoch: int, tree: dict[str, Any], record: dict[str, Any],
               bar, postfix: dict[str, Any],
               progress_fn: Callable[[int, dict[str, Any]], None] | None,
@@ -373,6 +377,7 @@ def end_epoch(mngr, epoch: int, tree: dict[str, Any], record: dict[str, Any],
     bar.set_postfix(**postfix)
   if progress_fn is not None:
     progress_fn(epoch - 1, metrics)
+
 
 def fit(train, val, model_config: SelfModelConfig | None = None,
         fit_config: FitConfig | None = None, out_dir: str | None = None,

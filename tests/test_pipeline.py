@@ -11,8 +11,10 @@ from zsl_jax.policy.train import load_policy
 
 def test_zsl_run_tiny(tmp_path, capsys):
   out = str(tmp_path / 'run')
+  # --fit-* flags override only what they name in the preset's fit.
   argv = ['run', '--robot', 'hopper', '--tasks', 'walk,jump', '--tiny',
-          '--out', out, '--no-progress']
+          '--out', out, '--no-progress', '--fit-hidden', '16',
+          '--fit-epochs', '1']
   assert cli.main(argv) == 0
   printed = capsys.readouterr().out
   assert '[4/4]' in printed
@@ -20,6 +22,10 @@ def test_zsl_run_tiny(tmp_path, capsys):
   summary = json.load(open(os.path.join(out, 'summary.json')))
   assert summary['robot'] == 'hopper' and summary['preset'] == 'tiny'
   assert summary['data']['num_tuples'] >= 2000
+  assert summary['model_config']['hidden_size'] == 16
+  assert summary['model_config']['decoder_layers'] == [32]  # the preset's
+  assert summary['fit_config']['max_epochs'] == 1
+  assert summary['fit_config']['seq_len'] == 10
   for task in ('walk', 'jump'):
     res = summary['tasks_results'][task]
     ev = res['eval']

@@ -13,4 +13,23 @@ for r in $ROBOTS; do
   rm -f $O/$r/data.npz   # the results, not the 100,000 tuples
   echo "== $r"; grep -E "^\[|Error" $O/run_$r.log | tail -6
 done
+python3 - "$O" $ROBOTS <<'PY'
+import json, os, sys
+o, robots = sys.argv[1], sys.argv[2:]
+print(f'{"robot":<12}{"task":<6}{"return":>9}{"random":>9}{"model":>9}'
+      f'{"dist m":>8}{"rnd m":>8}{"z mean":>8}{"z max":>8}{"fit s":>7}'
+      f'{"train s":>8}')
+for r in robots:
+  try:
+    s = json.load(open(os.path.join(o, r, 'summary.json')))
+  except OSError:
+    print(f'{r:<12}(no summary)'); continue
+  for t, res in s['tasks_results'].items():
+    e = res['eval']; p, q, m = e['policy'], e['random'], e['model']
+    print(f'{r:<12}{t:<6}{p["return_mean"]:>9.3g}{q["return_mean"]:>9.3g}'
+          f'{m["return_mean"]:>9.3g}{p["distance_mean"]:>8.2f}'
+          f'{q["distance_mean"]:>8.2f}{p["height_mean"]:>8.3f}'
+          f'{p["height_max"]:>8.3f}{s["timings"]["fit_s"]:>7.0f}'
+          f'{res["train_s"]:>8.0f}')
+PY
 finish

@@ -139,8 +139,11 @@ def register(sub) -> None:
                  help='evaluation episodes per policy')
   p.add_argument('--force', action='store_true',
                  help='reuse a run folder that already has a summary.json')
-  from zsl_jax.selfmodel.cli import add_ensemble_args
+  from zsl_jax.selfmodel.cli import add_config_args, add_ensemble_args
   add_ensemble_args(p)
+  add_config_args(p.add_argument_group(
+      'self-model fit (override the preset\'s sizes; see zsl fit)'),
+      prefix='fit-', ensemble=False)
   _add_model_env_args(p)
   _add_ppo_args(p)
   p.set_defaults(func=run_pipeline)
@@ -266,6 +269,7 @@ def run_pipeline(args) -> int:
   from zsl_jax.policy.model_env import ModelEnv
   from zsl_jax.policy.train import enable_compilation_cache, train_policy
   from zsl_jax.selfmodel import FitConfig, SelfModelConfig, fit, fit_ensemble
+  from zsl_jax.selfmodel.cli import config_overrides
 
   env_options = model_env_options(args)
   if env_options and args.members < 2:
@@ -313,8 +317,11 @@ def run_pipeline(args) -> int:
   t = time.perf_counter()
   train, val = ds.split(seed=args.seed)
   model_dir = os.path.join(out, 'model')
-  model_config = SelfModelConfig(**sizes.model_config)
-  fit_config = FitConfig(seed=args.seed, **sizes.fit_config)
+  model_kw, fit_kw = config_overrides(args, prefix='fit-')
+  model_config = SelfModelConfig(**{**sizes.model_config, **model_kw})
+  fit_config = FitConfig(seed=args.seed, **{**sizes.fit_config, **fit_kw})
+  summary.update(model_config=model_config.to_dict(),
+                 fit_config=dataclasses.asdict(fit_config))
   if args.members > 1 or args.bootstrap:
     model, fit_hist = fit_ensemble(
         train, val, model_config, fit_config, num_members=args.members,

@@ -47,27 +47,36 @@ def register(subparsers) -> None:
   p.set_defaults(func=run)
 
 
-def add_config_args(p) -> None:
+def add_config_args(p, prefix: str = '', ensemble: bool = True) -> None:
   """The flags of SelfModelConfig, FitConfig and the ensemble (zsl fit and
-  benchmarks/fit.py); a flag left out stays None: the config's default."""
-  p.add_argument('--epochs', type=int, default=None, help='max epochs')
-  p.add_argument('--batch-size', type=int, default=None)
-  p.add_argument('--seq-len', type=int, default=None,
+  benchmarks/fit.py); a flag left out stays None: the config's default.
+
+  Args:
+    p: an argparse parser or group.
+    prefix: put before every flag (``'fit-'``: ``--fit-epochs``), where the
+      command has flags of its own with these names (zsl run's PPO).
+    ensemble: also add ``--members`` and ``--bootstrap`` (unprefixed).
+  """
+  f = lambda name: f'--{prefix}{name}'
+  p.add_argument(f('epochs'), type=int, default=None, help='max epochs')
+  p.add_argument(f('batch-size'), type=int, default=None)
+  p.add_argument(f('seq-len'), type=int, default=None,
                  help='open-loop window n of the sequence loss')
-  p.add_argument('--lr', type=float, default=None, help='learning rate')
-  p.add_argument('--lr-schedule', choices=('constant', 'cosine'),
+  p.add_argument(f('lr'), type=float, default=None, help='learning rate')
+  p.add_argument(f('lr-schedule'), choices=('constant', 'cosine'),
                  default=None, help='learning-rate schedule over the epochs')
-  p.add_argument('--weight-decay', type=float, default=None,
+  p.add_argument(f('weight-decay'), type=float, default=None,
                  help='AdamW weight decay (0: Adam)')
-  p.add_argument('--patience', type=int, default=None)
-  p.add_argument('--windows-per-epoch', type=int, default=None)
-  p.add_argument('--grad-clip', type=float, default=None)
-  p.add_argument('--hidden', type=int, default=None, help='GRU width')
-  p.add_argument('--decoder', type=str, default=None,
+  p.add_argument(f('patience'), type=int, default=None)
+  p.add_argument(f('windows-per-epoch'), type=int, default=None)
+  p.add_argument(f('grad-clip'), type=float, default=None)
+  p.add_argument(f('hidden'), type=int, default=None, help='GRU width')
+  p.add_argument(f('decoder'), type=str, default=None,
                  help='decoder hidden widths, comma separated (e.g. 256)')
-  p.add_argument('--target', choices=('delta', 'state'), default=None,
+  p.add_argument(f('target'), choices=('delta', 'state'), default=None,
                  help='decoder predicts the change of state or the state')
-  add_ensemble_args(p)
+  if ensemble:
+    add_ensemble_args(p)
 
 
 def add_ensemble_args(p) -> None:
@@ -80,22 +89,31 @@ def add_ensemble_args(p) -> None:
                  'replacement) of the training windows')
 
 
+def config_overrides(args, prefix: str = ''
+                     ) -> tuple[dict[str, Any], dict[str, Any]]:
+  """(SelfModelConfig, FitConfig) fields the user set with the flags of
+  ``add_config_args(p, prefix)``; the rest are left out."""
+  pre = prefix.replace('-', '_')
+  get = lambda o: getattr(args, pre + o, None)
+  fit_kw = {f: get(o) for o, f in _FIT_OPTIONS.items() if get(o) is not None}
+  model_kw = {f: get(o) for o, f in _MODEL_OPTIONS.items()
+              if get(o) is not None}
+  if get('decoder'):
+    try:
+      model_kw['decoder_layers'] = tuple(
+          int(w) for w in get('decoder').split(',') if w.strip())
+    except ValueError:
+      raise ValueError(f'--{prefix}decoder takes comma-separated widths, '
+                       f'got {get("decoder")!r}') from None
+  if get('target'):
+    model_kw['predict_delta'] = get('target') == 'delta'
+  return model_kw, fit_kw
+
+
 def configs_from_args(args) -> tuple[Any, Any]:
   """(SelfModelConfig, FitConfig) with only the options given overridden."""
   from zsl_jax.selfmodel import FitConfig, SelfModelConfig
-  fit_kw = {f: getattr(args, o) for o, f in _FIT_OPTIONS.items()
-            if getattr(args, o, None) is not None}
-  model_kw = {f: getattr(args, o) for o, f in _MODEL_OPTIONS.items()
-              if getattr(args, o, None) is not None}
-  if getattr(args, 'decoder', None):
-    try:
-      model_kw['decoder_layers'] = tuple(
-          int(w) for w in args.decoder.split(',') if w.strip())
-    except ValueError:
-      raise ValueError(f'--decoder takes comma-separated widths, got '
-                       f'{args.decoder!r}') from None
-  if getattr(args, 'target', None):
-    model_kw['predict_delta'] = args.target == 'delta'
+  model_kw, fit_kw = config_overrides(args)
   return SelfModelConfig(**model_kw), FitConfig(**fit_kw)
 
 

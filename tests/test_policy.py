@@ -175,6 +175,36 @@ def test_bad_inputs(model, dataset):
     cfg_lib.tiny(num_envs=3)
 
 
+def test_replay_error_on_planted_trajectories(model):
+  """The model's own open loop replays with no error; a planted offset of
+  one normalised std in one dimension at step 10 shows there, and only there."""
+  from zsl_jax.policy.evaluate import replay_error
+  names = envs.sensor_spec(ROBOT).names
+  E, T, D = 3, 12, len(names)
+  s0 = jax.vmap(envs.make(ROBOT).reset)(jax.random.split(
+      jax.random.PRNGKey(1), E)).obs
+  acts = jax.random.uniform(jax.random.PRNGKey(2),
+                            (E, T, envs.make(ROBOT).action_size), minval=-1,
+                            maxval=1)
+  obs = np.concatenate([np.asarray(s0)[:, None],
+                        np.asarray(model.imagine(s0, acts))], axis=1)
+  alive = np.ones((E, T), bool)
+  alive[2, 5:] = False        # one episode ended at step 5
+  out = replay_error(model, {'obs': obs, 'actions': acts, 'alive': alive},
+                     names)
+  assert out['horizons'] == [1, 10]
+  assert out['episodes'] == {'1': 3, '10': 2}
+  assert max(out['mse'].values()) < 1e-8
+  j = names.index('z')
+  planted = obs.copy()
+  planted[:, 10, j] += np.asarray(model.normalizer.std)[j]
+  out = replay_error(model, {'obs': planted, 'actions': acts,
+                             'alive': alive}, names)
+  assert out['mse']['10'] == pytest.approx(1.0 / D, rel=1e-3)
+  assert out['mse']['1'] < 1e-8
+  assert list(out['worst_dims_10'])[0] == 'z'
+
+
 def test_configs():
   for robot in envs.ROBOTS:
     c = cfg_lib.ppo_config(robot)
@@ -185,6 +215,32 @@ def test_configs():
   assert cfg_lib.PPOConfig.from_json(json.loads(json.dumps(c.to_json()))) == c
   with pytest.raises(dataclasses_error()):
     c.num_envs = 3  # frozen
+
+
+def test_ppo_overrides_from_the_cli():
+  from zsl_jax import cli
+  from zsl_jax.policy.cli import _ppo_config
+  assert cfg_lib.parse_overrides(
+      ['episode_length=100', 'policy_hidden=128,128', 'learning_rate=1e-3',
+       'deterministic_eval=false', 'max_grad_norm=none', 'activation=tanh']
+  ) == {'episode_length': 100, 'policy_hidden': (128, 128),
+        'learning_rate': 1e-3, 'deterministic_eval': False,
+        'max_grad_norm': None, 'activation': 'tanh'}
+  for bad, match in (('num_envs', 'KEY=VALUE'), ('num_env=3', 'unknown'),
+                     ('num_envs=0.5', 'num_envs'), ('seed=none', 'seed'),
+                     ('normalize_observations=maybe', 'normalize')):
+    with pytest.raises(ValueError, match=match):
+      cfg_lib.parse_overrides([bad])
+  args = cli.build_parser().parse_args(
+      ['train', '--model', 'm', '--task', 'walk', '--steps', '5000',
+       '--ppo', 'episode_length=50', '--ppo', 'num_envs=64'])
+  c = _ppo_config('ant', args, backend='gpu')
+  assert (c.num_timesteps, c.episode_length, c.num_envs) == (5000, 50, 64)
+  assert c.batch_size == cfg_lib.ppo_config('ant').batch_size  # the rest kept
+  args = cli.build_parser().parse_args(
+      ['run', '--robot', 'ant', '--ppo', 'num_envs=3'])
+  with pytest.raises(ValueError, match='multiple of num_envs'):
+    _ppo_config('ant', args, backend='gpu')
 
 
 def dataclasses_error():
@@ -255,6 +311,8 @@ def test_policy_evaluates_in_mjx(trained, model):
                              atol=1e-4)
   assert summary['transfer_gap'] == pytest.approx(
       summary['model']['return_mean'] - summary['policy']['return_mean'])
+  replay = summary['replay']
+  assert replay['horizons'] == [1, 10] and replay['mse']['1'] >= 0
   # Rewards stop after done.
   for arr in res['arrays'].values():
     assert np.all(arr['rewards'][~arr['alive']] == 0)

@@ -18,7 +18,7 @@ import json, os, sys
 o, robots = sys.argv[1], sys.argv[2:]
 print(f'{"robot":<12}{"task":<6}{"return":>9}{"random":>9}{"model":>9}'
       f'{"dist m":>8}{"rnd m":>8}{"z mean":>8}{"z max":>8}{"fit s":>7}'
-      f'{"train s":>8}')
+      f'{"train s":>8}{"len":>6}{"m len":>6}{"rep@10":>8}')
 for r in robots:
   try:
     s = json.load(open(os.path.join(o, r, 'summary.json')))
@@ -30,6 +30,8 @@ for r in robots:
           f'{m["return_mean"]:>9.3g}{p["distance_mean"]:>8.2f}'
           f'{q["distance_mean"]:>8.2f}{p["height_mean"]:>8.3f}'
           f'{p["height_max"]:>8.3f}{s["timings"]["fit_s"]:>7.0f}'
-          f'{res["train_s"]:>8.0f}')
+          f'{res["train_s"]:>8.0f}{p["length_mean"]:>6.0f}'
+          f'{m["length_mean"]:>6.0f}'
+          f'{e.get("replay", {}).get("mse", {}).get("10") or float("nan"):>8.3f}')
 PY
 finish

@@ -80,6 +80,10 @@ def _add_ppo_args(p) -> None:
   p.add_argument('--steps', type=positive_int, default=None,
                  help='PPO env steps per policy (default: the robot\'s, or '
                  'small on CPU)')
+  p.add_argument('--ppo', action='append', default=[], metavar='KEY=VALUE',
+                 help='override a PPOConfig field, repeatable (e.g. --ppo '
+                 'episode_length=100 --ppo num_envs=1024 --ppo '
+                 'policy_hidden=128,128); see zsl_jax.policy.config')
   p.add_argument('--tiny', action='store_true',
                  help='smoke-test sizes (seconds of training, useless policy)')
   p.add_argument('--seed', type=int, default=0)
@@ -204,6 +208,7 @@ def _ppo_config(robot: str, args, backend: str | None = None):
     c = cfg.ppo_config(robot, seed=args.seed)
   if args.steps:
     c = c.replace(num_timesteps=args.steps)
+  c = c.replace(**cfg.parse_overrides(getattr(args, 'ppo', [])))
   c.validate()
   return c
 
@@ -369,7 +374,11 @@ def run_pipeline(args) -> int:
           f'{res["random"]["return_mean"]:.3g}, model predicted '
           f'{res["model"]["return_mean"]:.3g}), distance '
           f'{res["policy"]["distance_mean"]:.3g} m, max z '
-          f'{res["policy"]["height_max"]:.3g} m ({eval_s:.0f} s)')
+          f'{res["policy"]["height_max"]:.3g} m; episodes '
+          f'{res["policy"]["length_mean"]:.0f} steps (model '
+          f'{res["model"]["length_mean"]:.0f}); model error on the real '
+          f'path at 10 steps {_fmt(res["replay"]["mse"].get("10"))} '
+          f'({eval_s:.0f} s)')
 
   # Plots.
   dt = ModelEnv(model, args.robot, args.tasks[0]).dt
@@ -389,6 +398,10 @@ def run_pipeline(args) -> int:
     json.dump(summary, f, indent=1, default=_jsonable)
   print(f'[4/4] summary, checkpoints and plots in {out}')
   return 0
+
+
+def _fmt(x) -> str:
+  return 'n/a' if x is None else f'{x:.3g}'
 
 
 def _jsonable(x):

@@ -146,6 +146,50 @@ def ppo_config(robot: str, **overrides) -> PPOConfig:
   return cfg
 
 
+def parse_overrides(items: list[str]) -> dict[str, Any]:
+  """``['num_envs=1024', 'policy_hidden=128,128']`` -> PPOConfig changes.
+
+  Each value takes the type of the field's default (an int field refuses
+  ``0.5``; ``none`` sets a field whose default may be None to None).
+
+  Raises:
+    ValueError: not KEY=VALUE, an unknown field, or a value of a wrong type.
+  """
+  fields = {f.name: f.default for f in dataclasses.fields(PPOConfig)}
+  nullable = {'episode_length', 'max_grad_norm'}
+  out: dict[str, Any] = {}
+  for item in items:
+    key, sep, text = item.partition('=')
+    key, text = key.strip(), text.strip()
+    if not sep or not key:
+      raise ValueError(f'PPO override {item!r} is not KEY=VALUE')
+    if key not in fields:
+      raise ValueError(f'unknown PPO setting {key!r}; valid: '
+                       f'{sorted(fields)}')
+    default = fields[key]
+    try:
+      if text.lower() == 'none' and key in nullable:
+        value = None
+      elif isinstance(default, bool):
+        if text.lower() not in ('true', 'false', '1', '0'):
+          raise ValueError
+        value = text.lower() in ('true', '1')
+      elif isinstance(default, tuple):
+        value = tuple(int(w) for w in text.split(',') if w.strip())
+      elif isinstance(default, str):
+        value = text
+      elif isinstance(default, float) or key == 'max_grad_norm':
+        value = float(text)
+      else:  # int fields (episode_length's default None is an int field)
+        value = int(text)
+    except ValueError:
+      raise ValueError(f'PPO setting {key}: cannot read {text!r} as '
+                       f'{type(default).__name__ if default is not None else "int"}'
+                       ) from None
+    out[key] = value
+  return out
+
+
 def tiny(**overrides) -> PPOConfig:
   """A CPU smoke-test preset: two PPO epochs of 80 steps on 8 envs."""
   kwargs = dict(num_timesteps=160, num_envs=8, batch_size=8, unroll_length=5,

@@ -42,7 +42,8 @@ def _rollout(env, apply, deterministic, episode_length, params, state, rng,
 
   Returns per-step arrays: rewards [E, T], alive [E, T] (the step counted),
   positions [E, T + 1, 3] frozen after done, z_full [E, T + 1] the height
-  even after done (the robot keeps acting: the paper's z figure), and with
+  even after done (the robot keeps acting: the paper's z figure), obs
+  [E, T + 1, D] and actions [E, T, A] (what the policy saw and did), and with
   ``metric`` that step metric [E, T] (0 after done).
   """
   step = jax.vmap(env.step)
@@ -60,17 +61,19 @@ def _rollout(env, apply, deterministic, episode_length, params, state, rng,
     new_pos = jax.vmap(position_fn)(nxt)
     pos = jnp.where(alive[:, None], new_pos, pos)
     extra = nxt.metrics[metric] * alive if metric else jnp.zeros(())
-    out = (nxt.reward * alive, alive, pos, new_pos[:, 2], extra)
+    out = (nxt.reward * alive, alive, pos, new_pos[:, 2], extra, nxt.obs, act)
     alive = alive & (nxt.done == 0)
     return (nxt, alive, pos), out
 
   alive0 = jnp.ones(state.obs.shape[0], bool)
-  _, (rewards, alive, pos, z_full, extra) = jax.lax.scan(
+  _, (rewards, alive, pos, z_full, extra, obs, acts) = jax.lax.scan(
       body, (state, alive0, pos0), jax.random.split(rng, episode_length))
   pos = jnp.concatenate([pos0[None], pos], axis=0)
   z_full = jnp.concatenate([pos0[None, :, 2], z_full], axis=0)
+  obs = jnp.concatenate([state.obs[None], obs], axis=0)
   out = {'rewards': rewards.T, 'alive': alive.T,
-         'positions': jnp.moveaxis(pos, 0, 1), 'z_full': z_full.T}
+         'positions': jnp.moveaxis(pos, 0, 1), 'z_full': z_full.T,
+         'obs': jnp.moveaxis(obs, 0, 1), 'actions': jnp.moveaxis(acts, 0, 1)}
   if metric:
     out[metric] = extra.T
   return out
@@ -116,9 +119,10 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
   Returns:
     A dict: 'policy' (return, distance = x displacement, mean/max base
     height, length), 'random', 'model' (for an ensemble also
-    'disagreement_mean', per counted step) and 'transfer_gap' (model return
-    minus real return) where computed, settings, and 'arrays' (numpy, not
-    JSON):
+    'disagreement_mean', per counted step), 'transfer_gap' (model return
+    minus real return) and 'replay' (:func:`replay_error`: the model's open
+    loop error along the policy's real trajectories) where computed,
+    settings, and 'arrays' (numpy, not JSON):
     per label, 'xy' [E, T + 1, 2], 'z' [E, T + 1] (both frozen once the
     episode is done), 'z_full' [E, T + 1] (not frozen: the policy acts on
     until T), 'alive' [E, T], 'rewards' [E, T]. ``json_summary`` drops the arrays.
@@ -179,6 +183,8 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
     results['model_env_options'] = options
     results['transfer_gap'] = (results['model']['return_mean']
                                - results['policy']['return_mean'])
+    results['replay'] = replay_error(self_model, arrays['policy'],
+                                     env.spec.names)
 
   results['arrays'] = {
       k: {'xy': np.asarray(v['positions'][..., :2]),
@@ -187,6 +193,57 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
           'alive': np.asarray(v['alive']),
           'rewards': np.asarray(v['rewards'])} for k, v in arrays.items()}
   return results
+
+
+REPLAY_HORIZONS = (1, 10, 50, 100)
+
+
+def replay_error(model, real: dict[str, Any], names,
+                 horizons=REPLAY_HORIZONS) -> dict[str, Any]:
+  """How wrong the self-model is on the policy's own real trajectories.
+
+  The actions the policy took in MJX are fed open loop to the model from the
+  same initial states (an ensemble: its mean), and its predictions are
+  compared with the real sensor states the robot went through. On random data
+  this is the model's validation error; here it is the error on the states
+  the policy drives the robot to, which is where a policy that exploits the
+  model makes it wrong (the cause of a transfer gap rather than its size).
+
+  Args:
+    model: a SelfModel or EnsembleModel.
+    real: the policy's rollout arrays: obs [E, T + 1, D], actions [E, T, A],
+      alive [E, T].
+    names: the sensor names (per-dimension figures).
+    horizons: steps to report.
+
+  Returns:
+    {'horizons', 'mse': {h: normalised MSE over the episodes still running
+    at step h, or None}, 'episodes': {h: how many}, 'worst_dims_10': the
+    three dimensions of largest mean error over steps 1 to 10}.
+  """
+  obs = jnp.asarray(real['obs'], jnp.float32)
+  norm = model.normalizer
+  s_n = norm.normalize(obs)
+  pred_n = jax.jit(model.imagine_normalized)(
+      s_n[:, 0], jnp.asarray(real['actions'], jnp.float32))
+  err = np.asarray((pred_n - s_n[:, 1:]) ** 2)             # [E, T, D]
+  alive = np.asarray(real['alive'], bool)                   # [E, T]
+  T = err.shape[1]
+  mse, count = {}, {}
+  for h in horizons:
+    if h > T:
+      continue
+    a = alive[:, h - 1]
+    count[str(h)] = int(a.sum())
+    mse[str(h)] = float(err[a, h - 1].mean()) if a.any() else None
+  early = alive[:, :10]
+  per_dim = (err[:, :10][early].mean(axis=0) if early.any()
+             else np.full(err.shape[-1], np.nan))
+  worst = np.argsort(-np.nan_to_num(per_dim, nan=-1.0))[:3]
+  return {'horizons': [int(h) for h in horizons if h <= T], 'mse': mse,
+          'episodes': count,
+          'worst_dims_10': {names[i]: float(per_dim[i]) for i in worst
+                            if np.isfinite(per_dim[i])}}
 
 
 def json_summary(result: dict[str, Any]) -> dict[str, Any]:

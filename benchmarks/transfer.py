@@ -208,6 +208,7 @@ def ppo_config(args):
     c = cfg.ppo_config(args.robot, seed=args.seed)
   if args.steps:
     c = c.replace(num_timesteps=args.steps)
+  c = c.replace(**cfg.parse_overrides(args.ppo))
   c.validate()
   return c
 
@@ -447,6 +448,9 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--dataset-starts', type=float, default=None,
                  help='fraction of dataset starts (the option: 0.5)')
   p.add_argument('--steps', type=int, default=None, help='PPO steps')
+  p.add_argument('--ppo', action='append', default=[], metavar='KEY=VALUE',
+                 help='override a PPOConfig field, repeatable (as zsl train; '
+                 'name the variant with --label)')
   p.add_argument('--episodes', type=int, default=None,
                  help='MJX evaluation episodes (default 16)')
   p.add_argument('--data', default=None, help='dataset .npz (collected '

@@ -526,13 +526,14 @@ def test_transfer_benchmark_tiny(tmp_path):
   # member per episode, a penalty and dataset starts.
   argv = common + ['--option', 'threshold', '--member', 'episode',
                    '--penalty', '0.5', '--dataset-starts', '0.5', '--label',
-                   'combo']
+                   'combo', '--ppo', 'episode_length=15']
   result = bench.main(argv)
   path = pathlib.Path(result['path'])
   written = json.loads(path.read_text())
   assert written == json.loads(json.dumps({k: v for k, v in result.items()
                                            if k != 'path'}))
   assert written['kind'] == 'transfer' and written['members'] == 3
+  assert written['ppo_config']['episode_length'] == 15
   opts = written['model_env_options']
   assert opts['member'] == 'episode' and opts['disagreement_penalty'] == 0.5
   assert opts['dataset_starts'] == 0.5

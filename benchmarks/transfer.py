@@ -354,8 +354,10 @@ def summarize(folder: str) -> dict[str, Any]:
               'transfer_gap', 'model_disagreement', 'random_return'):
       row[k], row[k + '_std'] = _mean_std([r.get(k) for r in runs])
     rows.append(row)
-  single = {(r['robot'], r['task']): r for r in rows if r['option'] ==
-            'single'}
+  # The baseline is the plain single model (label 'single'), not a variant
+  # of it such as a shorter horizon.
+  single = {(r['robot'], r['task']): r for r in rows
+            if r['option'] == 'single' and r['label'] == 'single'}
   for r in rows:
     base = single.get((r['robot'], r['task']))
     r['distance_over_single'] = (

@@ -579,12 +579,14 @@ def test_transfer_summary(tmp_path):
   for s in range(3):
     run('single', s, 10.0 + s, 1.0, 30.0)
     run('episode', s, 30.0, 2.5, 32.0)
+  run('single_short', 0, 5.0, 4.0, 9.0, option='single')  # a variant
   summary = bench.main(['--summary', str(tmp_path), '--out',
                         str(tmp_path / 't.md')])
   rows = {r['label']: r for r in summary['rows']}
   assert rows['single']['mjx_return'] == pytest.approx(11.0)
   assert rows['single']['mjx_return_std'] == pytest.approx(1.0)
   assert rows['episode']['distance_over_single'] == pytest.approx(2.5)
+  assert rows['single_short']['distance_over_single'] == pytest.approx(4.0)
   assert rows['episode']['targets'] == {'gap': True, 'not_worse': True,
                                         'distance_2x': True}
   assert rows['single']['targets'] == {'gap': False}

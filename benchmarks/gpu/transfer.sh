@@ -1,0 +1,35 @@
+#!/usr/bin/env bash
+# Issues 4 and 7: why the zero-shot policies fail on the real robot (session
+# 4: every robot's model promised 10-100x what MJX gave) and which option of
+# the model env closes the gap. Per robot in ROBOTS (side by side on one GPU):
+# collect once, fit the single model and a K = 5 ensemble (concurrently),
+# then PPO walk under each option of OPTIONS in turn; transfer.py's JSON per
+# configuration (skipped when it exists), the table at the end.
+#   ROBOTS="hopper halfcheetah" OPTIONS="single threshold" bash benchmarks/gpu/transfer.sh
+# An option NAME:FLAGS adds flags to it, e.g. "single:--ppo=episode_length=100".
+source "$(dirname "$0")/common.sh"
+ROBOTS=${ROBOTS:-hopper halfcheetah ant}
+OPTIONS=${OPTIONS:-single threshold dataset_starts}
+SEED=${SEED:-0}
+X=(); [ "${TINY:-0}" = 1 ] && X=(--tiny)
+W=$O/work
+tx() { timeout $(left) python3 $R/benchmarks/transfer.py --work-dir $W --seed $SEED "${X[@]}" "$@"; }
+for r in $ROBOTS; do
+  (
+    tx --robot $r --prepare --option single > $O/prep_${r}_single.log 2>&1   # collects the data too
+    tx --robot $r --prepare --option mean > $O/prep_${r}_mean.log 2>&1
+    for spec in $OPTIONS; do
+      o=${spec%%:*}; flags=(); label=(); name=$(echo "$spec" | tr -c 'a-zA-Z0-9_\n' '_')
+      if [ "$o" != "$spec" ]; then
+        flags=(${spec#*:}); label=(--label $name)
+        flags=("${flags[@]/=/ }")  # --ppo=episode_length=100 -> --ppo episode_length=100
+      fi
+      tx --robot $r --option $o "${label[@]}" ${flags[@]} > $O/${r}_$name.log 2>&1
+    done
+  ) &
+done
+wait
+python3 $R/benchmarks/transfer.py --summary $W/results --out $O/table.md --json $O/summary.json > $O/summary.log 2>&1
+cat $O/table.md 2>/dev/null || tail -5 $O/summary.log
+rm -rf $W/data $W/models
+finish

@@ -106,7 +106,8 @@ def model_configs(args, train, val):
   while n > 5 and not (len(train.window_starts(n)) and
                        len(val.window_starts(n))):
     n //= 2  # random hopper episodes rarely last 100 steps
-  return SelfModelConfig(), FitConfig(seq_len=n, seed=args.seed)
+  extra = {'max_epochs': args.fit_epochs} if args.fit_epochs else {}
+  return SelfModelConfig(), FitConfig(seq_len=n, seed=args.seed, **extra)
 
 
 def model_name(members: int, bootstrap: bool, seed: int) -> str:
@@ -350,8 +351,12 @@ def summarize(folder: str) -> dict[str, Any]:
            'option': runs[0]['option'], 'members': runs[0]['members'],
            'seeds': sorted(r['seed'] for r in runs),
            'model_env_options': runs[0]['model_env_options']}
+    for r in runs:  # the model's error along the policy's real path
+      r['replay_10'] = (r.get('eval', {}).get('replay', {}).get('mse', {})
+                        .get('10'))
     for k in ('mjx_return', 'distance', 'model_predicted_return',
-              'transfer_gap', 'model_disagreement', 'random_return'):
+              'transfer_gap', 'model_disagreement', 'random_return',
+              'replay_10'):
       row[k], row[k + '_std'] = _mean_std([r.get(k) for r in runs])
     rows.append(row)
   # The baseline is the plain single model (label 'single'), not a variant
@@ -379,9 +384,9 @@ def summarize(folder: str) -> dict[str, Any]:
 def table(summary: dict[str, Any]) -> str:
   lines = [
       '| robot | option | K | seeds | MJX return | distance (m) | model '
-      'predicted | transfer gap | disagreement | distance / single | '
-      'targets |',
-      '|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---|']
+      'predicted | transfer gap | disagreement | replay error at 10 | '
+      'distance / single | targets |',
+      '|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|']
   for r in summary['rows']:
     ratio = r['distance_over_single']
     targets = ', '.join(f'{k} {"yes" if v else "no"}'
@@ -393,6 +398,7 @@ def table(summary: dict[str, Any]) -> str:
         f'{_fmt(r["model_predicted_return"], r["model_predicted_return_std"])}'
         f' | {_fmt(r["transfer_gap"], r["transfer_gap_std"], pct=True)} | '
         f'{_fmt(r["model_disagreement"], r["model_disagreement_std"])} | '
+        f'{_fmt(r["replay_10"], r["replay_10_std"])} | '
         f'{"n/a" if ratio is None else f"{ratio:.2f}"} | {targets} |')
   for t in summary['time_fit']:
     lines += ['', f'Fit time, {t["robot"]} ({t["train_tuples"]:,} tuples): '
@@ -450,6 +456,8 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--dataset-starts', type=float, default=None,
                  help='fraction of dataset starts (the option: 0.5)')
   p.add_argument('--steps', type=int, default=None, help='PPO steps')
+  p.add_argument('--fit-epochs', type=int, default=None,
+                 help='cap on the fit\'s epochs (default FitConfig\'s)')
   p.add_argument('--ppo', action='append', default=[], metavar='KEY=VALUE',
                  help='override a PPOConfig field, repeatable (as zsl train; '
                  'name the variant with --label)')

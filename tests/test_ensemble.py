@@ -573,7 +573,8 @@ def test_transfer_summary(tmp_path):
            'members': 1 if label == 'single' else 5, 'mjx_return': ret,
            'distance': dist, 'model_predicted_return': pred,
            'transfer_gap': abs(pred - ret) / abs(ret), 'random_return': 0.0,
-           'model_disagreement': None, 'model_env_options': {}}
+           'model_disagreement': None, 'model_env_options': {},
+           'eval': {'replay': {'mse': {'10': 0.1 * (seed + 1)}}}}
     bench.write_json(str(tmp_path / f'{label}_{seed}.json'), rec)
 
   for s in range(3):
@@ -585,6 +586,7 @@ def test_transfer_summary(tmp_path):
   rows = {r['label']: r for r in summary['rows']}
   assert rows['single']['mjx_return'] == pytest.approx(11.0)
   assert rows['single']['mjx_return_std'] == pytest.approx(1.0)
+  assert rows['single']['replay_10'] == pytest.approx(0.2)
   assert rows['episode']['distance_over_single'] == pytest.approx(2.5)
   assert rows['single_short']['distance_over_single'] == pytest.approx(4.0)
   assert rows['episode']['targets'] == {'gap': True, 'not_worse': True,

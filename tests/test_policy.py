@@ -181,13 +181,13 @@ def test_replay_error_on_planted_trajectories(model):
   from zsl_jax.policy.evaluate import replay_error
   names = envs.sensor_spec(ROBOT).names
   E, T, D = 3, 12, len(names)
-  s0 = jax.vmap(envs.make(ROBOT).reset)(jax.random.split(
-      jax.random.PRNGKey(1), E)).obs
+  norm = model.normalizer  # start states of the data's scale (no physics)
+  s0 = norm.mean + norm.std * jax.random.normal(jax.random.PRNGKey(1), (E, D))
   acts = jax.random.uniform(jax.random.PRNGKey(2),
-                            (E, T, envs.make(ROBOT).action_size), minval=-1,
+                            (E, T, model.config.action_size), minval=-1,
                             maxval=1)
   obs = np.concatenate([np.asarray(s0)[:, None],
-                        np.asarray(model.imagine(s0, acts))], axis=1)
+                        np.asarray(jax.jit(model.imagine)(s0, acts))], axis=1)
   alive = np.ones((E, T), bool)
   alive[2, 5:] = False        # one episode ended at step 5
   out = replay_error(model, {'obs': obs, 'actions': acts, 'alive': alive},

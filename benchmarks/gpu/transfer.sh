@@ -2,30 +2,37 @@
 # Issues 4 and 7: why the zero-shot policies fail on the real robot (session
 # 4: every robot's model promised 10-100x what MJX gave) and which option of
 # the model env closes the gap. Per robot in ROBOTS (side by side on one GPU):
-# collect once, fit the single model and a K = 5 ensemble (concurrently),
-# then PPO walk under each option of OPTIONS in turn; transfer.py's JSON per
-# configuration (skipped when it exists), the table at the end.
+# collect once and fit the single model, then the K = 5 ensemble and its
+# options in the background while the single model's options run; PPO walk
+# under each option of OPTIONS; transfer.py's JSON per configuration
+# (skipped when it exists), the table at the end.
 #   ROBOTS="hopper halfcheetah" OPTIONS="single threshold" bash benchmarks/gpu/transfer.sh
 # An option NAME:FLAGS adds flags to it, e.g. "single:--ppo=episode_length=100".
 source "$(dirname "$0")/common.sh"
 ROBOTS=${ROBOTS:-hopper halfcheetah ant}
 OPTIONS=${OPTIONS:-single threshold dataset_starts}
 SEED=${SEED:-0}
-X=(); [ "${TINY:-0}" = 1 ] && X=(--tiny)
+X=(--fit-epochs ${FIT_EPOCHS:-40}); [ "${TINY:-0}" = 1 ] && X=(--tiny)
 W=$O/work
 tx() { timeout $(left) python3 $R/benchmarks/transfer.py --work-dir $W --seed $SEED "${X[@]}" "$@"; }
+option() {  # robot spec
+  local r=$1 spec=$2 o=${2%%:*} flags=() label=() name
+  name=$(echo "$spec" | tr -c 'a-zA-Z0-9_\n' '_')
+  if [ "$o" != "$spec" ]; then
+    flags=(${spec#*:}); label=(--label $name)
+    flags=("${flags[@]/=/ }")  # --ppo=episode_length=100 -> --ppo episode_length=100
+  fi
+  tx --robot $r --option $o "${label[@]}" ${flags[@]} > $O/${r}_$name.log 2>&1
+}
 for r in $ROBOTS; do
   (
     tx --robot $r --prepare --option single > $O/prep_${r}_single.log 2>&1   # collects the data too
-    tx --robot $r --prepare --option mean > $O/prep_${r}_mean.log 2>&1
-    for spec in $OPTIONS; do
-      o=${spec%%:*}; flags=(); label=(); name=$(echo "$spec" | tr -c 'a-zA-Z0-9_\n' '_')
-      if [ "$o" != "$spec" ]; then
-        flags=(${spec#*:}); label=(--label $name)
-        flags=("${flags[@]/=/ }")  # --ppo=episode_length=100 -> --ppo episode_length=100
-      fi
-      tx --robot $r --option $o "${label[@]}" ${flags[@]} > $O/${r}_$name.log 2>&1
-    done
+    (
+      tx --robot $r --prepare --option mean > $O/prep_${r}_mean.log 2>&1
+      for spec in $OPTIONS; do [ "${spec%%:*}" = single ] || option $r $spec; done
+    ) &
+    for spec in $OPTIONS; do [ "${spec%%:*}" = single ] && option $r $spec; done
+    wait
   ) &
 done
 wait

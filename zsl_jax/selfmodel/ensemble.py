@@ -576,9 +576,8 @@ def fit_ensemble(train, val, model_config: SelfModelConfig | None = None,
                        f'epochs {early["best_epoch"]})')
       training_lib.end_epoch(
           mngr, epoch,
-          {'params': params, 'opt_state': opt_state,
-           'best_params': best_params, 'normalizer': normalizer,
-           'linear': linear, 'rng': state['rng']},
+          training_lib.checkpoint_tree(state, params, opt_state,
+                                       best_params),
           dict(record_base, epoch=epoch, step=step, early_stop=early,
                history=history, stop_reason=stop_reason),
           bar, {'loss': f'{np.mean(metrics["train_loss"]):.4f}',

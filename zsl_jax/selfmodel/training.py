@@ -361,6 +361,15 @@ def _check_resume(record, config, fit_config, train, val, out_dir,
                      'change on resume')
 
 
+def checkpoint_tree(state: dict[str, Any], params, opt_state,
+                    best_params) -> dict[str, Any]:
+  """What a fit checkpoints: the training state's layout (``initial_state``,
+  also the restore template) with the loop's current parameters and optimizer
+  state; the normaliser, linear baseline and key stay the state's."""
+  return dict(state, params=params, opt_state=opt_state,
+              best_params=best_params)
+
+
 def end_epoch(mngr, epoch: int, tree: dict[str, Any], record: dict[str, Any],
               bar, postfix: dict[str, Any],
               progress_fn: Callable[[int, dict[str, Any]], None] | None,
@@ -505,9 +514,7 @@ def fit(train, val, model_config: SelfModelConfig | None = None,
                        f'{early["best_epoch"]})')
       end_epoch(
           mngr, epoch,
-          {'params': params, 'opt_state': opt_state,
-           'best_params': best_params, 'normalizer': normalizer,
-           'linear': linear, 'rng': state['rng']},
+          checkpoint_tree(state, params, opt_state, best_params),
           dict(record_base, epoch=epoch, step=step, early_stop=early,
                history=history, stop_reason=stop_reason),
           bar, {'loss': f'{metrics["train_loss"]:.4f}',

@@ -16,8 +16,6 @@ python3 -c "import jax, brax, mujoco, flax, optax, zsl_jax; print('jax', jax.__v
 zsl() { python3 -c 'import sys; from zsl_jax.cli import main; sys.exit(main(sys.argv[1:]))' "$@"; }
 elapsed() { echo $(( $(date +%s) - T0 )); }
 left() { echo $(( ${LIMIT:-540} - $(elapsed) )); }   # seconds left to this call
-# Waits (at most $2 seconds) for a file another job writes.
-wait_for() { local i; for i in $(seq "$2"); do [ -f "$1" ] && return 0; sleep 1; done; return 1; }
 finish() {  # what comes back is small: no checkpoints or datasets (16 MiB a file)
   tar czf "$OUT/$NAME.tgz" --exclude='*.npz' --exclude='checkpoints' \
     --exclude='selfmodel' --exclude='train' --exclude='policy' \

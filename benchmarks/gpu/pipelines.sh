@@ -32,6 +32,6 @@ for r in robots:
           f'{p["height_max"]:>8.3f}{s["timings"]["fit_s"]:>7.0f}'
           f'{res["train_s"]:>8.0f}{p["length_mean"]:>6.0f}'
           f'{m["length_mean"]:>6.0f}'
-          f'{e.get("replay", {}).get("mse", {}).get("10") or float("nan"):>8.3f}')
+          f'{rep if (rep := e.get("replay", {}).get("mse", {}).get("10")) is not None else float("nan"):>8.3f}')
 PY
 finish

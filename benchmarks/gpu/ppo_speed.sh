@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# Issue 5: PPO steps/s on the real MJX env, the model env (a random-weight
+# GRU-256 stand-in) and the zero-cost ceiling. Robots one after another, not
+# side by side: these are timings, and each ratio comes from one process.
+#   ROBOTS="hopper ant humanoid" NUM_ENVS=4096 bash benchmarks/gpu/ppo_speed.sh
+source "$(dirname "$0")/common.sh"
+ROBOTS=${ROBOTS:-hopper ant humanoid}
+NUM_ENVS=${NUM_ENVS:-4096}
+STEPS=${STEPS:-6000000}
+X=(--num-envs $NUM_ENVS --steps $STEPS); [ "${TINY:-0}" = 1 ] && X=(--tiny)
+for r in $ROBOTS; do
+  timeout $(left) python3 $R/benchmarks/ppo_speed.py --robot $r "${X[@]}" \
+    --out $O/ppo_speed_$r.json > $O/ppo_speed_$r.log 2>&1
+  echo "[$r] rc $? at $(elapsed) s"
+done
+python3 - "$O" <<'PY' | tee $O/table.md
+import glob, json, os, sys
+print('| robot | envs | real steps/s | model steps/s | zero steps/s | model/zero | model/real | compile s real/model/zero |')
+print('|---|---:|---:|---:|---:|---:|---:|---|')
+for f in sorted(glob.glob(os.path.join(sys.argv[1], 'ppo_speed_*.json'))):
+  res = json.load(open(f))
+  for row in res.get('rows', []):
+    g = lambda e, k: row[e][k] if e in row else float('nan')
+    r = lambda k: row.get(k, float('nan'))
+    print(f"| {res['robot']} | {row['num_envs']:,} | {g('real', 'sps_train'):,.0f} | "
+          f"{g('model', 'sps_train'):,.0f} | {g('zero', 'sps_train'):,.0f} | "
+          f"{r('model_over_zero'):.3f} | {r('model_over_real'):.2f} | "
+          f"{g('real', 'compile_s'):.0f}/{g('model', 'compile_s'):.0f}/{g('zero', 'compile_s'):.0f} |")
+PY
+finish

@@ -62,7 +62,8 @@ def collector(env, batch: int, steps: int):
   state = jax.jit(jax.vmap(env.reset))(
       jax.random.split(jax.random.PRNGKey(0), batch))
   t = jnp.zeros((batch,), jnp.int32)
-  return lambda rng: fn(state, t, rng)[2]['obs'].sum()
+  noise = data.initial_action_noise(None, batch, env.action_size)
+  return lambda rng: fn(state, t, rng, noise)[3]['obs'].sum()
 
 
 def time_fn(fn, repeats: int) -> tuple[float, float]:

@@ -75,15 +75,16 @@ TINY = dict(tuples=2_000, rows=20, hidden=32, seq_len=10, members=3,
 def load_data(args):
   """(train, val): the robot's dataset at --data, collected if missing."""
   from zsl_jax import data as data_lib
-  path = args.data or os.path.join(args.work_dir, 'data',
-                                   f'{args.robot}{"_tiny" if args.tiny else ""}'
-                                   '.npz')
+  path = args.data or os.path.join(
+      args.work_dir, 'data',
+      f'{args.robot}{data_tag(args)}{"_tiny" if args.tiny else ""}.npz')
   if not os.path.exists(path):
     rows, steps = (TINY['rows'], TINY['tuples'] // TINY['rows']) if \
         args.tiny else (105, 1000)
     t0 = time.perf_counter()
     ds = data_lib.collect(args.robot, rows * steps, num_envs=rows,
-                          seed=args.data_seed)
+                          seed=args.data_seed,
+                          action_correlation=args.action_correlation)
     ds.save(path, force=True)
     print(f'collected {ds.num_tuples:,} tuples in '
           f'{time.perf_counter() - t0:.0f} s -> {path}', file=sys.stderr)
@@ -110,10 +111,16 @@ def model_configs(args, train, val):
   return SelfModelConfig(), FitConfig(seq_len=n, seed=args.seed, **extra)
 
 
-def model_name(members: int, bootstrap: bool, seed: int) -> str:
+def data_tag(args) -> str:
+  """'' for the paper's independent random actions, else '_rho<RHO>'."""
+  rho = getattr(args, 'action_correlation', 0.0)
+  return f'_rho{rho:g}' if rho else ''
+
+
+def model_name(members: int, bootstrap: bool, seed: int, tag: str = '') -> str:
   if members <= 1 and not bootstrap:
-    return f'single_s{seed}'
-  return f'ensemble_k{members}{"_boot" if bootstrap else ""}_s{seed}'
+    return f'single_s{seed}{tag}'
+  return f'ensemble_k{members}{"_boot" if bootstrap else ""}_s{seed}{tag}'
 
 
 def get_model(args, train, val, members: int) -> tuple[Any, dict[str, Any]]:
@@ -126,7 +133,7 @@ def get_model(args, train, val, members: int) -> tuple[Any, dict[str, Any]]:
   from zsl_jax import selfmodel
   bootstrap = args.bootstrap and members > 1
   path = os.path.join(args.model_dir, args.robot,
-                      model_name(members, bootstrap, args.seed))
+                      model_name(members, bootstrap, args.seed, data_tag(args)))
   rec_path = os.path.join(path, 'fit_record.json')
   fingerprint = train.fingerprint()
   if os.path.isdir(os.path.join(path, 'selfmodel')) and os.path.exists(
@@ -243,6 +250,7 @@ def run_transfer(args) -> dict[str, Any]:
       'kind': 'transfer', 'robot': args.robot, 'task': args.task,
       'option': args.option, 'label': args.label or args.option,
       'seed': int(args.seed), 'tiny': bool(args.tiny), 'data': data_path,
+      'action_correlation': float(args.action_correlation),
       'train_tuples': int(train.num_tuples), 'members': int(members),
       'bootstrap': bool(fit_record['bootstrap']),
       'model_env_options': opts, 'prediction_options': prediction,
@@ -466,6 +474,10 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--data', default=None, help='dataset .npz (collected '
                  'there if missing; default WORK_DIR/data/ROBOT.npz)')
   p.add_argument('--data-seed', type=int, default=0)
+  p.add_argument('--action-correlation', type=float, default=0.0,
+                 metavar='RHO', help='collect with uniform actions correlated '
+                 'over ~1 / (1 - RHO) steps (zsl collect --action-correlation)'
+                 '; 0: the paper\'s independent draws')
   p.add_argument('--work-dir', default='runs/transfer')
   p.add_argument('--model-dir', default=None,
                  help='fitted-model cache (default WORK_DIR/models)')
@@ -521,8 +533,8 @@ def main(argv=None) -> dict[str, Any]:
   tiny = '_tiny' if args.tiny else ''
   if args.prepare:
     members = 1 if args.option == 'single' else args.members
-    name = (f'prepare_{args.robot}_'
-            f'{model_name(members, args.bootstrap, args.seed)}{tiny}.json')
+    model = model_name(members, args.bootstrap, args.seed, data_tag(args))
+    name = f'prepare_{args.robot}_{model}{tiny}.json'
   elif args.time_fit:
     name = f'time_fit_{args.robot}{tiny}.json'
   else:

@@ -35,6 +35,45 @@ def test_collect_shapes_and_metadata(hopper_data):
   assert s.shape == (240, spec.size) and a.shape == (240, 3)
 
 
+def test_random_actions_are_uniform_with_the_asked_memory():
+  import jax
+  key = jax.random.PRNGKey(0)
+  noise = data.initial_action_noise(None, 2, 3)
+  # rho = 0 is the paper's draw, bit for bit.
+  a, _ = data.random_actions(key, noise, 0.0)
+  np.testing.assert_array_equal(
+      a, jax.random.uniform(key, (2, 3), minval=-1.0, maxval=1.0))
+  rho, steps = 0.9, 4000
+  z = data.initial_action_noise(jax.random.PRNGKey(1), 64, 3, rho)
+
+  def body(z, k):
+    a, z = data.random_actions(k, z, rho)
+    return z, a
+
+  _, acts = jax.lax.scan(body, z, jax.random.split(key, steps))
+  acts = np.asarray(acts)  # [T, E, A]
+  assert np.abs(acts).max() <= 1.0
+  # Uniform on [-1, 1]: mean 0, variance 1/3, a flat histogram.
+  assert abs(acts.mean()) < 0.02 and abs(acts.var() - 1 / 3) < 0.01
+  hist, _ = np.histogram(acts, bins=10, range=(-1, 1))
+  assert np.abs(hist / acts.size - 0.1).max() < 0.01
+  # Lag-1 correlation of the copula: (6 / pi) arcsin(rho / 2) = 0.891.
+  lag1 = np.mean(acts[1:] * acts[:-1]) / acts.var()
+  assert abs(lag1 - 6 / np.pi * np.arcsin(rho / 2)) < 0.02
+  with pytest.raises(ValueError, match='action_correlation'):
+    data.initial_action_noise(key, 2, 3, 1.0)
+
+
+def test_collect_with_correlated_actions():
+  ds = data.collect('hopper', 240, num_envs=4, seed=3, episode_length=EPISODE,
+                    action_correlation=0.9)
+  a = ds.actions
+  assert ds.meta['action_correlation'] == 0.9
+  assert np.abs(a).max() <= 1.0 and np.isfinite(ds.obs).all()
+  lag1 = np.mean(a[:, 1:] * a[:, :-1]) / a.var()
+  assert lag1 > 0.7  # independent draws give ~0
+
+
 def test_auto_reset_and_stream_continuity(hopper_data):
   ds = hopper_data
   # Episodes end at the time limit (or earlier, by a fall).
@@ -178,6 +217,7 @@ def test_cli_collect(hopper_data, tmp_path, capsys):
      'humanoid'),
     (['--robot', 'ant', '--steps', '0'], 'must be positive'),
     (['--robot', 'ant', '--envs', '-3'], 'must be positive'),
+    (['--robot', 'ant', '--action-correlation', '1'], 'must be in [0, 1)'),
 ])
 def test_cli_refuses_bad_arguments(argv, message, tmp_path, capsys):
   with pytest.raises(SystemExit) as e:

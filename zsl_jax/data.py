@@ -304,10 +304,12 @@ def versions() -> dict[str, str]:
   return out
 
 
-def make_collect_fn(env, num_envs: int, block: int, reset_every: int):
+def make_collect_fn(env, num_envs: int, block: int, reset_every: int,
+                    action_correlation: float = 0.0):
   """Builds a jitted function that advances ``num_envs`` envs ``block`` steps.
 
-  Random actions, auto-reset on termination or time limit. Fresh reset states
+  Random actions (see :func:`random_actions`), auto-reset on termination or
+  time limit. Fresh reset states
   are drawn once every ``reset_every`` steps (an MJX reset costs about a
   physics step, so drawing one every step would cost up to a fifth of the
   rollout); an env that ends twice within one such stretch starts from the
@@ -318,20 +320,23 @@ def make_collect_fn(env, num_envs: int, block: int, reset_every: int):
     num_envs: E.
     block: steps per call; a multiple of ``reset_every``.
     reset_every: steps between fresh reset draws.
+    action_correlation: rho of the actions' AR(1) process (0: independent).
 
   Returns:
-    ``fn(state, t, rng) -> (state, t, record)`` with ``record`` a dict of
-    [E, block, ...] arrays; ``t`` is each env's step count in its episode.
+    ``fn(state, t, rng, noise) -> (state, t, noise, record)`` with ``record``
+    a dict of [E, block, ...] arrays; ``t`` is each env's step count in its
+    episode and ``noise`` [E, A] the action process's state (start it from
+    :func:`initial_action_noise`).
   """
+  rho = _check_correlation(action_correlation)
   episode_length = env.episode_length
   reset = jax.vmap(env.reset)
   step = jax.vmap(env.step)
   num_chunks = block // reset_every
 
   def one_step(carry, key):
-    state, t, fresh = carry
-    action = jax.random.uniform(key, (num_envs, env.action_size),
-                                minval=-1.0, maxval=1.0)
+    state, t, noise, fresh = carry
+    action, noise = random_actions(key, noise, rho)
     nxt = step(state, action)
     t = t + 1
     terminated = nxt.done > 0
@@ -344,31 +349,76 @@ def make_collect_fn(env, num_envs: int, block: int, reset_every: int):
       return jnp.where(mask, new, old)
 
     state = jax.tree_util.tree_map(pick, fresh, nxt)
-    return (state, jnp.where(done, 0, t), fresh), record
+    return (state, jnp.where(done, 0, t), noise, fresh), record
 
   def chunk(carry, key):
-    state, t = carry
+    state, t, noise = carry
     key_reset, key_steps = jax.random.split(key)
     fresh = reset(jax.random.split(key_reset, num_envs))
-    (state, t, _), record = jax.lax.scan(
-        one_step, (state, t, fresh), jax.random.split(key_steps, reset_every))
-    return (state, t), record
+    (state, t, noise, _), record = jax.lax.scan(
+        one_step, (state, t, noise, fresh),
+        jax.random.split(key_steps, reset_every))
+    return (state, t, noise), record
 
   @jax.jit
-  def fn(state, t, rng):
-    (state, t), record = jax.lax.scan(chunk, (state, t),
-                                      jax.random.split(rng, num_chunks))
+  def fn(state, t, rng, noise):
+    (state, t, noise), record = jax.lax.scan(
+        chunk, (state, t, noise), jax.random.split(rng, num_chunks))
     # [chunks, reset_every, E, ...] -> [E, block, ...]
     record = jax.tree_util.tree_map(
         lambda x: jnp.moveaxis(x.reshape((block,) + x.shape[2:]), 0, 1),
         record)
-    return state, t, record
+    return state, t, noise, record
 
   return fn
 
 
+def _check_correlation(rho) -> float:
+  rho = float(rho)
+  if not 0.0 <= rho < 1.0:
+    raise ValueError(f'action_correlation must be in [0, 1), got {rho!r}')
+  return rho
+
+
+def initial_action_noise(rng: jax.Array, num_envs: int, action_size: int,
+                         action_correlation: float = 0.0) -> jax.Array:
+  """The action process's state at the start: [E, A], its stationary law."""
+  if _check_correlation(action_correlation) == 0.0:
+    return jnp.zeros((num_envs, action_size), jnp.float32)
+  return jax.random.normal(rng, (num_envs, action_size), jnp.float32)
+
+
+def random_actions(key: jax.Array, noise: jax.Array, rho: float
+                   ) -> tuple[jax.Array, jax.Array]:
+  """One step of the random action process.
+
+  Every action is uniform on [-1, 1], as in the paper. With ``rho > 0`` the
+  actions are correlated in time (a Gaussian copula): a latent AR(1)
+  ``z_t = rho z_{t-1} + sqrt(1 - rho^2) eps_t``, eps ~ N(0, 1), mapped
+  through the normal CDF, ``a_t = erf(z_t / sqrt 2)``. The marginal law of
+  each action is unchanged; only its memory grows (about ``1 / (1 - rho)``
+  steps), so the data also holds the sustained pushes a policy makes, which
+  independent draws almost never do.
+
+  Args:
+    key: PRNG key of this step.
+    noise: [E, A] latent z_{t-1} (ignored when rho == 0).
+    rho: the correlation of consecutive latents, a Python float in [0, 1).
+
+  Returns:
+    (actions [E, A] in [-1, 1], the new latent [E, A]).
+  """
+  if rho == 0.0:  # the paper's draw, bit for bit
+    return jax.random.uniform(key, noise.shape, minval=-1.0,
+                              maxval=1.0), noise
+  eps = jax.random.normal(key, noise.shape, noise.dtype)
+  z = rho * noise + np.sqrt(1.0 - rho * rho) * eps
+  return jax.scipy.special.erf(z / np.sqrt(2.0)), z
+
+
 def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
             block: int = 100, reset_every: int = 10,
+            action_correlation: float = 0.0,
             progress: bool | Callable[[int, int], None] = False,
             devices=None, **env_kwargs) -> Dataset:
   """Collects random-action rollouts of a robot.
@@ -381,6 +431,9 @@ def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
     seed: random seed (reset noise and actions).
     block: steps per jitted call; a progress update follows each call.
     reset_every: steps between fresh reset draws (see make_collect_fn).
+    action_correlation: 0 for the paper's independent uniform actions; rho
+      in (0, 1) for uniform actions correlated over ~1 / (1 - rho) steps
+      (see :func:`random_actions`).
     progress: True for a tqdm bar, or a callable ``(done_steps, total)``.
     devices: devices to spread the envs over (default: all local ones); the
       envs are split over them when there are several and ``num_envs``
@@ -400,20 +453,23 @@ def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
   steps_per_env = math.ceil(num_steps / num_envs / reset_every) * reset_every
   block = min(max(reset_every, block // reset_every * reset_every),
               steps_per_env)
-  fn = make_collect_fn(env, num_envs, block, reset_every)
+  fn = make_collect_fn(env, num_envs, block, reset_every, action_correlation)
 
   rng = jax.random.PRNGKey(seed)
   rng, key = jax.random.split(rng)
   state = jax.jit(jax.vmap(env.reset))(jax.random.split(key, num_envs))
   t = jnp.zeros((num_envs,), jnp.int32)
+  # Its own stream (fold_in), so the uniform case draws what it always did.
+  noise = initial_action_noise(jax.random.fold_in(key, 1), num_envs,
+                               env.action_size, action_correlation)
   # Several devices: envs split over them; jit propagates the sharding from
   # the state through the rollout (random draws are the same either way).
   from zsl_jax import sharding
   mesh = sharding.mesh_for(num_envs, devices)
   if mesh is not None:
-    state, t = sharding.shard_batch((state, t), mesh)
+    state, t, noise = sharding.shard_batch((state, t, noise), mesh)
   elif devices is not None:
-    state, t = jax.device_put((state, t), list(devices)[0])
+    state, t, noise = jax.device_put((state, t, noise), list(devices)[0])
   bar = None
   if progress is True:
     from tqdm.auto import tqdm
@@ -421,7 +477,7 @@ def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
                desc=f'collect {robot}')
   records, done_steps, start = [], 0, time.perf_counter()
   for i in range(math.ceil(steps_per_env / block)):
-    state, t, record = fn(state, t, jax.random.fold_in(rng, i))
+    state, t, noise, record = fn(state, t, jax.random.fold_in(rng, i), noise)
     records.append(jax.device_get(record))
     done_steps += block * num_envs
     if bar is not None:
@@ -444,6 +500,10 @@ def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
       'num_tuples': int(num_envs * steps_per_env), 'dt': env.dt,
       'episode_length': env.episode_length, 'n_frames': env.robot.n_frames,
       'termination': 'falls and time limit', 'reset_every': reset_every,
+      'actions': 'uniform [-1, 1]' + (
+          f', AR(1) copula rho={float(action_correlation):g}'
+          if action_correlation else ', independent'),
+      'action_correlation': float(action_correlation),
       'collect_seconds': seconds, 'versions': versions(),
   }
   return Dataset(**arrays, meta=meta)

@@ -17,6 +17,17 @@ def positive_int(text: str) -> int:
   return value
 
 
+def correlation(text: str) -> float:
+  """argparse type: a correlation in [0, 1)."""
+  try:
+    value = float(text)
+  except ValueError:
+    raise argparse.ArgumentTypeError(f'{text!r} is not a number') from None
+  if not 0.0 <= value < 1.0:
+    raise argparse.ArgumentTypeError(f'must be in [0, 1), got {value}')
+  return value
+
+
 def choice_of(registry: dict, kind: str):
   """argparse type: a registry name; unknown names list the valid ones."""
 
@@ -47,6 +58,11 @@ def register(sub) -> None:
   p.add_argument('--episode-length', type=positive_int, default=None,
                  help='steps before a reset (default: the robot\'s, see '
                  'zsl_jax.envs.robots)')
+  p.add_argument('--action-correlation', type=correlation, default=0.0,
+                 metavar='RHO',
+                 help='0 (default): independent uniform actions, as in the '
+                 'paper; RHO in (0, 1): uniform actions correlated over about '
+                 '1 / (1 - RHO) steps, so the data holds sustained pushes too')
   p.add_argument('--seed', type=int, default=0)
   p.add_argument('--out', required=True, help='output .npz file')
   p.add_argument('--force', action='store_true',
@@ -66,6 +82,7 @@ def run(args) -> int:
   if args.episode_length is not None:
     env_kwargs['episode_length'] = args.episode_length
   ds = data.collect(args.robot, args.steps, num_envs=num_envs, seed=args.seed,
+                    action_correlation=args.action_correlation,
                     progress=not args.no_progress, **env_kwargs)
   path = ds.save(out, force=args.force)
   size_mb = os.path.getsize(path) / 2**20

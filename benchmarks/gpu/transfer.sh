@@ -10,14 +10,14 @@
 # An option NAME:FLAGS adds flags to it, e.g. "single:--ppo=episode_length=100".
 source "$(dirname "$0")/common.sh"
 ROBOTS=${ROBOTS:-hopper halfcheetah ant}
-OPTIONS=${OPTIONS:-single threshold dataset_starts}
+OPTIONS=${OPTIONS:-single single:--action-correlation=0.9 threshold dataset_starts}
 SEED=${SEED:-0}
 X=(--fit-epochs ${FIT_EPOCHS:-40}); [ "${TINY:-0}" = 1 ] && X=(--tiny)
 W=$O/work
 tx() { timeout $(left) python3 $R/benchmarks/transfer.py --work-dir $W --seed $SEED "${X[@]}" "$@"; }
 option() {  # robot spec
   local r=$1 spec=$2 o=${2%%:*} flags=() label=() name
-  name=$(echo "$spec" | tr -c 'a-zA-Z0-9_\n' '_')
+  name=$(echo "${spec//--/}" | tr -c 'a-zA-Z0-9_\n' '_')
   if [ "$o" != "$spec" ]; then
     flags=(${spec#*:}); label=(--label $name)
     flags=("${flags[@]/=/ }")  # --ppo=episode_length=100 -> --ppo episode_length=100

@@ -24,7 +24,7 @@ import os
 import time
 from typing import Any
 
-from zsl_jax.data_cli import choice_of, positive_int
+from zsl_jax.data_cli import choice_of, correlation, positive_int
 
 
 def _tasks(text: str) -> list[str]:
@@ -139,6 +139,10 @@ def register(sub) -> None:
   p.add_argument('--out', default=None, help='run folder (default runs/ROBOT)')
   p.add_argument('--data-steps', type=positive_int, default=None,
                  help='random transitions to collect')
+  p.add_argument('--action-correlation', type=correlation, default=0.0,
+                 metavar='RHO', help='random actions correlated over ~1 / '
+                 '(1 - RHO) steps (see zsl collect); default 0, the paper\'s '
+                 'independent draws')
   p.add_argument('--episodes', type=positive_int, default=None,
                  help='evaluation episodes per policy')
   p.add_argument('--force', action='store_true',
@@ -310,11 +314,13 @@ def run_pipeline(args) -> int:
   t = time.perf_counter()
   n_steps = args.data_steps or sizes.data_steps
   ds = data_lib.collect(args.robot, n_steps, num_envs=sizes.data_envs,
-                        seed=args.seed, progress=progress)
+                        seed=args.seed, progress=progress,
+                        action_correlation=args.action_correlation)
   data_path = ds.save(os.path.join(out, 'data.npz'), force=True)
   timings['collect_s'] = time.perf_counter() - t
   summary['data'] = {'path': data_path, 'num_tuples': ds.num_tuples,
-                     'num_episodes': ds.num_episodes}
+                     'num_episodes': ds.num_episodes,
+                     'action_correlation': args.action_correlation}
   print(f'[1/4] collected {ds.num_tuples:,} random transitions '
         f'({timings["collect_s"]:.0f} s)')
 

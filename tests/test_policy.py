@@ -241,6 +241,13 @@ def test_ppo_overrides_from_the_cli():
       ['run', '--robot', 'ant', '--ppo', 'num_envs=3'])
   with pytest.raises(ValueError, match='multiple of num_envs'):
     _ppo_config('ant', args, backend='gpu')
+  # zsl run's random data: the paper's independent actions unless asked.
+  parser = cli.build_parser()
+  assert parser.parse_args(['run', '--robot', 'ant']).action_correlation == 0
+  assert parser.parse_args(['run', '--robot', 'ant', '--action-correlation',
+                            '0.9']).action_correlation == 0.9
+  with pytest.raises(SystemExit):
+    parser.parse_args(['run', '--robot', 'ant', '--action-correlation', '1'])
 
 
 def dataclasses_error():

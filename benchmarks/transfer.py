@@ -113,8 +113,8 @@ def model_configs(args, train, val):
 
 def data_tag(args) -> str:
   """'' for the paper's independent random actions, else '_rho<RHO>'."""
-  rho = getattr(args, 'action_correlation', 0.0)
-  return f'_rho{rho:g}' if rho else ''
+  rho = np.atleast_1d(getattr(args, 'action_correlation', 0.0))
+  return '_rho' + '-'.join(f'{v:g}' for v in rho) if rho.any() else ''
 
 
 def model_name(members: int, bootstrap: bool, seed: int, tag: str = '') -> str:
@@ -250,7 +250,7 @@ def run_transfer(args) -> dict[str, Any]:
       'kind': 'transfer', 'robot': args.robot, 'task': args.task,
       'option': args.option, 'label': args.label or args.option,
       'seed': int(args.seed), 'tiny': bool(args.tiny), 'data': data_path,
-      'action_correlation': float(args.action_correlation),
+      'action_correlation': np.asarray(args.action_correlation).tolist(),
       'train_tuples': int(train.num_tuples), 'members': int(members),
       'bootstrap': bool(fit_record['bootstrap']),
       'model_env_options': opts, 'prediction_options': prediction,
@@ -474,7 +474,8 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--data', default=None, help='dataset .npz (collected '
                  'there if missing; default WORK_DIR/data/ROBOT.npz)')
   p.add_argument('--data-seed', type=int, default=0)
-  p.add_argument('--action-correlation', type=float, default=0.0,
+  from zsl_jax.data_cli import correlation
+  p.add_argument('--action-correlation', type=correlation, default=0.0,
                  metavar='RHO', help='collect with uniform actions correlated '
                  'over ~1 / (1 - RHO) steps (zsl collect --action-correlation)'
                  '; 0: the paper\'s independent draws')

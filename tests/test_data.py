@@ -62,13 +62,23 @@ def test_random_actions_are_uniform_with_the_asked_memory():
   assert abs(lag1 - 6 / np.pi * np.arcsin(rho / 2)) < 0.02
   with pytest.raises(ValueError, match='action_correlation'):
     data.initial_action_noise(key, 2, 3, 1.0)
+  # A list is dealt out over the envs; a rho-0 env draws independently.
+  np.testing.assert_array_equal(data.env_correlations((0, 0.9), 5),
+                                np.float32([0, 0.9, 0, 0.9, 0]))
+  rhos = data.env_correlations((0, 0.9), 64)
+  _, acts = jax.lax.scan(lambda z, k: data.random_actions(k, z, rhos)[::-1],
+                         z, jax.random.split(key, steps))
+  acts = np.asarray(acts)
+  lag1 = np.mean(acts[1:] * acts[:-1], axis=(0, 2)) / acts.var(axis=(0, 2))
+  assert np.abs(lag1[0::2]).max() < 0.1 and lag1[1::2].min() > 0.8
+  assert abs(acts.var() - 1 / 3) < 0.01
 
 
 def test_collect_with_correlated_actions():
   ds = data.collect('hopper', 240, num_envs=4, seed=3, episode_length=EPISODE,
-                    action_correlation=0.9)
+                    action_correlation=[0.9])
   a = ds.actions
-  assert ds.meta['action_correlation'] == 0.9
+  assert ds.meta['action_correlation'] == [0.9]
   assert np.abs(a).max() <= 1.0 and np.isfinite(ds.obs).all()
   lag1 = np.mean(a[:, 1:] * a[:, :-1]) / a.var()
   assert lag1 > 0.7  # independent draws give ~0
@@ -218,6 +228,7 @@ def test_cli_collect(hopper_data, tmp_path, capsys):
     (['--robot', 'ant', '--steps', '0'], 'must be positive'),
     (['--robot', 'ant', '--envs', '-3'], 'must be positive'),
     (['--robot', 'ant', '--action-correlation', '1'], 'must be in [0, 1)'),
+    (['--robot', 'ant', '--action-correlation', '0,x'], "'x' is not a number"),
 ])
 def test_cli_refuses_bad_arguments(argv, message, tmp_path, capsys):
   with pytest.raises(SystemExit) as e:

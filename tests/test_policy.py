@@ -246,6 +246,8 @@ def test_ppo_overrides_from_the_cli():
   assert parser.parse_args(['run', '--robot', 'ant']).action_correlation == 0
   assert parser.parse_args(['run', '--robot', 'ant', '--action-correlation',
                             '0.9']).action_correlation == 0.9
+  assert parser.parse_args(['run', '--robot', 'ant', '--action-correlation',
+                            '0,0.9']).action_correlation == (0.0, 0.9)
   with pytest.raises(SystemExit):
     parser.parse_args(['run', '--robot', 'ant', '--action-correlation', '1'])
 

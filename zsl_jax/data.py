@@ -20,7 +20,7 @@ import os
 import tempfile
 import time
 import zipfile
-from typing import Any, Callable
+from typing import Any, Callable, Sequence
 
 import jax
 import jax.numpy as jnp
@@ -305,7 +305,7 @@ def versions() -> dict[str, str]:
 
 
 def make_collect_fn(env, num_envs: int, block: int, reset_every: int,
-                    action_correlation: float = 0.0):
+                    action_correlation: float | Sequence[float] = 0.0):
   """Builds a jitted function that advances ``num_envs`` envs ``block`` steps.
 
   Random actions (see :func:`random_actions`), auto-reset on termination or
@@ -320,7 +320,9 @@ def make_collect_fn(env, num_envs: int, block: int, reset_every: int,
     num_envs: E.
     block: steps per call; a multiple of ``reset_every``.
     reset_every: steps between fresh reset draws.
-    action_correlation: rho of the actions' AR(1) process (0: independent).
+    action_correlation: rho of the actions' AR(1) process (0: independent),
+      or a list of rhos dealt out over the envs in turn (see
+      :func:`env_correlations`).
 
   Returns:
     ``fn(state, t, rng, noise) -> (state, t, noise, record)`` with ``record``
@@ -328,7 +330,8 @@ def make_collect_fn(env, num_envs: int, block: int, reset_every: int,
     episode and ``noise`` [E, A] the action process's state (start it from
     :func:`initial_action_noise`).
   """
-  rho = _check_correlation(action_correlation)
+  rho = env_correlations(action_correlation, num_envs)
+  rho = rho if rho.any() else 0.0  # all independent: the paper's draw
   episode_length = env.episode_length
   reset = jax.vmap(env.reset)
   step = jax.vmap(env.step)
@@ -373,22 +376,41 @@ def make_collect_fn(env, num_envs: int, block: int, reset_every: int,
   return fn
 
 
-def _check_correlation(rho) -> float:
-  rho = float(rho)
-  if not 0.0 <= rho < 1.0:
-    raise ValueError(f'action_correlation must be in [0, 1), got {rho!r}')
-  return rho
+def describe_correlation(action_correlation) -> str:
+  values = np.atleast_1d(np.asarray(action_correlation, np.float64))
+  if not values.any():
+    return 'independent'
+  return ('AR(1) copula, rho ' + ' / '.join(f'{v:g}' for v in values) +
+          (' over the envs in turn' if values.size > 1 else ''))
+
+
+def env_correlations(action_correlation: float | Sequence[float],
+                     num_envs: int) -> np.ndarray:
+  """Each env's rho: [E] float32, a sequence's values dealt out in turn.
+
+  Raises:
+    ValueError: a value outside [0, 1), or an empty sequence.
+  """
+  values = np.atleast_1d(np.asarray(action_correlation, np.float64))
+  if values.ndim != 1 or values.size == 0:
+    raise ValueError('action_correlation must be a number or a non-empty '
+                     f'list of numbers, got {action_correlation!r}')
+  bad = values[~((values >= 0.0) & (values < 1.0))]
+  if bad.size:
+    raise ValueError(f'action_correlation must be in [0, 1), got {bad[0]:g}')
+  return values[np.arange(num_envs) % values.size].astype(np.float32)
 
 
 def initial_action_noise(rng: jax.Array, num_envs: int, action_size: int,
-                         action_correlation: float = 0.0) -> jax.Array:
+                         action_correlation: float | Sequence[float] = 0.0
+                         ) -> jax.Array:
   """The action process's state at the start: [E, A], its stationary law."""
-  if _check_correlation(action_correlation) == 0.0:
+  if not env_correlations(action_correlation, num_envs).any():
     return jnp.zeros((num_envs, action_size), jnp.float32)
   return jax.random.normal(rng, (num_envs, action_size), jnp.float32)
 
 
-def random_actions(key: jax.Array, noise: jax.Array, rho: float
+def random_actions(key: jax.Array, noise: jax.Array, rho
                    ) -> tuple[jax.Array, jax.Array]:
   """One step of the random action process.
 
@@ -402,23 +424,27 @@ def random_actions(key: jax.Array, noise: jax.Array, rho: float
 
   Args:
     key: PRNG key of this step.
-    noise: [E, A] latent z_{t-1} (ignored when rho == 0).
-    rho: the correlation of consecutive latents, a Python float in [0, 1).
+    noise: [E, A] latent z_{t-1} (ignored when rho is 0.0).
+    rho: the Python float 0.0 (the paper's independent draws), or the
+      correlation of consecutive latents, a scalar or [E] array in [0, 1)
+      (an env with rho 0 then draws independent uniform actions too).
 
   Returns:
     (actions [E, A] in [-1, 1], the new latent [E, A]).
   """
-  if rho == 0.0:  # the paper's draw, bit for bit
+  if isinstance(rho, float) and rho == 0.0:  # the paper's draw, bit for bit
     return jax.random.uniform(key, noise.shape, minval=-1.0,
                               maxval=1.0), noise
+  rho = jnp.asarray(rho, noise.dtype)
+  rho = rho.reshape(rho.shape + (1,) * (noise.ndim - rho.ndim))  # [E, 1]
   eps = jax.random.normal(key, noise.shape, noise.dtype)
-  z = rho * noise + np.sqrt(1.0 - rho * rho) * eps
+  z = rho * noise + jnp.sqrt(1.0 - rho * rho) * eps
   return jax.scipy.special.erf(z / np.sqrt(2.0)), z
 
 
 def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
             block: int = 100, reset_every: int = 10,
-            action_correlation: float = 0.0,
+            action_correlation: float | Sequence[float] = 0.0,
             progress: bool | Callable[[int, int], None] = False,
             devices=None, **env_kwargs) -> Dataset:
   """Collects random-action rollouts of a robot.
@@ -433,7 +459,8 @@ def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
     reset_every: steps between fresh reset draws (see make_collect_fn).
     action_correlation: 0 for the paper's independent uniform actions; rho
       in (0, 1) for uniform actions correlated over ~1 / (1 - rho) steps
-      (see :func:`random_actions`).
+      (see :func:`random_actions`); a list (e.g. ``(0, 0.9)``) deals its
+      values out over the envs in turn, a mixture of both kinds of data.
     progress: True for a tqdm bar, or a callable ``(done_steps, total)``.
     devices: devices to spread the envs over (default: all local ones); the
       envs are split over them when there are several and ``num_envs``
@@ -500,10 +527,10 @@ def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
       'num_tuples': int(num_envs * steps_per_env), 'dt': env.dt,
       'episode_length': env.episode_length, 'n_frames': env.robot.n_frames,
       'termination': 'falls and time limit', 'reset_every': reset_every,
-      'actions': 'uniform [-1, 1]' + (
-          f', AR(1) copula rho={float(action_correlation):g}'
-          if action_correlation else ', independent'),
-      'action_correlation': float(action_correlation),
+      'actions': 'uniform [-1, 1], ' + describe_correlation(
+          action_correlation),
+      'action_correlation': np.asarray(action_correlation,
+                                       np.float64).tolist(),
       'collect_seconds': seconds, 'versions': versions(),
   }
   return Dataset(**arrays, meta=meta)

@@ -17,15 +17,18 @@ def positive_int(text: str) -> int:
   return value
 
 
-def correlation(text: str) -> float:
-  """argparse type: a correlation in [0, 1)."""
-  try:
-    value = float(text)
-  except ValueError:
-    raise argparse.ArgumentTypeError(f'{text!r} is not a number') from None
-  if not 0.0 <= value < 1.0:
-    raise argparse.ArgumentTypeError(f'must be in [0, 1), got {value}')
-  return value
+def correlation(text: str) -> float | tuple[float, ...]:
+  """argparse type: a correlation in [0, 1), or a comma-separated list."""
+  values = []
+  for part in text.split(','):
+    try:
+      value = float(part)
+    except ValueError:
+      raise argparse.ArgumentTypeError(f'{part!r} is not a number') from None
+    if not 0.0 <= value < 1.0:
+      raise argparse.ArgumentTypeError(f'must be in [0, 1), got {value:g}')
+    values.append(value)
+  return values[0] if len(values) == 1 else tuple(values)
 
 
 def choice_of(registry: dict, kind: str):
@@ -62,7 +65,8 @@ def register(sub) -> None:
                  metavar='RHO',
                  help='0 (default): independent uniform actions, as in the '
                  'paper; RHO in (0, 1): uniform actions correlated over about '
-                 '1 / (1 - RHO) steps, so the data holds sustained pushes too')
+                 '1 / (1 - RHO) steps, so the data holds sustained pushes too; '
+                 'a list such as 0,0.9 deals its values out over the envs')
   p.add_argument('--seed', type=int, default=0)
   p.add_argument('--out', required=True, help='output .npz file')
   p.add_argument('--force', action='store_true',

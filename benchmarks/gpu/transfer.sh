@@ -10,7 +10,7 @@
 # An option NAME:FLAGS adds flags to it, e.g. "single:--ppo=episode_length=100".
 source "$(dirname "$0")/common.sh"
 ROBOTS=${ROBOTS:-hopper halfcheetah ant}
-OPTIONS=${OPTIONS:-single single:--action-correlation=0.9 threshold dataset_starts}
+OPTIONS=${OPTIONS:-single single:--action-correlation=0,0.9 threshold dataset_starts}
 SEED=${SEED:-0}
 X=(--fit-epochs ${FIT_EPOCHS:-40}); [ "${TINY:-0}" = 1 ] && X=(--tiny)
 W=$O/work

@@ -10,12 +10,16 @@ OUT="${OUT:-$O.out}"
 mkdir -p "$O" "$OUT"
 export XLA_PYTHON_CLIENT_PREALLOCATE=false
 export ZSL_JAX_CACHE="${ZSL_JAX_CACHE:-/tmp/zsl_xla_cache}"
-T0=$(date +%s)
+# T0: the call's start. Export it before installing wheels (the install
+# takes 30-40 s of the device's 600) so that LIMIT counts from there.
+T0=${T0:-$(date +%s)}
 cd /tmp
 python3 -c "import jax, brax, mujoco, flax, optax, zsl_jax; print('jax', jax.__version__, 'brax', brax.__version__, 'mujoco', mujoco.__version__, 'flax', flax.__version__, 'optax', optax.__version__, 'zsl_jax', zsl_jax.__version__, jax.devices())" > "$O/versions.txt" 2>&1
 zsl() { python3 -c 'import sys; from zsl_jax.cli import main; sys.exit(main(sys.argv[1:]))' "$@"; }
 elapsed() { echo $(( $(date +%s) - T0 )); }
-left() { echo $(( ${LIMIT:-540} - $(elapsed) )); }   # seconds left to this call
+# Seconds left to this call, at least 1: `timeout 0` would mean no limit at
+# all (session 5 lost a whole call's results that way).
+left() { local l=$(( ${LIMIT:-540} - $(elapsed) )); echo $(( l > 0 ? l : 1 )); }
 finish() {  # what comes back is small: no checkpoints or datasets (16 MiB a file)
   tar czf "$OUT/$NAME.tgz" --exclude='*.npz' --exclude='checkpoints' \
     --exclude='selfmodel' --exclude='train' --exclude='policy' \

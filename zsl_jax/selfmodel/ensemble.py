@@ -31,9 +31,6 @@ into each key.
 from __future__ import annotations
 
 import functools
-import math
-import time
-import warnings
 from typing import Any, Callable, Sequence
 
 import jax
@@ -410,13 +407,6 @@ def bootstrap_starts(starts: np.ndarray, num_members: int, seed: int
   return np.stack(out)
 
 
-def _where_members(mask: jax.Array, new, old):
-  """Per member (leading axis): ``new`` where mask[k], else ``old``."""
-  def pick(n, o):
-    return jnp.where(mask.reshape((-1,) + (1,) * (n.ndim - 1)), n, o)
-  return jax.tree_util.tree_map(pick, new, old)
-
-
 def fit_ensemble(train, val, model_config: SelfModelConfig | None = None,
                  fit_config: FitConfig | None = None, *,
                  num_members: int = 5, bootstrap: bool = False,
@@ -479,12 +469,6 @@ def fit_ensemble(train, val, model_config: SelfModelConfig | None = None,
   linear = fit_linear(train, normalizer)
   state = ensemble_initial_state(config, fit_config, k_members, normalizer,
                                  linear)
-  history: dict[str, Any] = {k: [] for k in (
-      ['epoch'] + [f'train_{m}' for m in _METRICS] + ['grad_norm'] +
-      [f'val_{m}' for m in _METRICS] + ['seconds', 'windows_per_s'])}
-  early = {'best_val': [math.inf] * k_members,
-           'best_epoch': [-1] * k_members, 'bad_epochs': [0] * k_members}
-  start_epoch, step, stop_reason, resumed_from = 0, 0, None, None
   record_base = {
       'robot': train.robot, 'sensor_names': list(train.sensor_names),
       'fingerprints': {'train': train.fingerprint(),
@@ -493,113 +477,20 @@ def fit_ensemble(train, val, model_config: SelfModelConfig | None = None,
       'num_members': k_members, 'bootstrap': bool(bootstrap),
   }
 
-  mngr = checkpoints.manager(out_dir) if out_dir else None
-  try:
-    if mngr is not None:
-      last, record = checkpoints.read_record(mngr)
-      if last is not None:
-        training_lib._check_resume(
-            record, config, fit_config, train, val, out_dir,
-            num_members=k_members, bootstrap=bootstrap)
-        state = checkpoints.restore_training(mngr, last, state)
-        history, early = record['history'], record['early_stop']
-        start_epoch, step = record['epoch'], record['step']
-        stop_reason = record.get('stop_reason')
-        if stop_reason and stop_reason.startswith('plateau') and (
-            min(early['bad_epochs']) < fit_config.patience):
-          stop_reason = None  # more patience now: go on
-        resumed_from = last
+  best_params, loop = training_lib.run_fit_loop(
+      training_lib.Members(k_members), train, val, fit_config, state, starts,
+      val_starts, out_dir=out_dir, record_base=record_base,
+      run_epoch=_ensemble_epoch_fn(config, fit_config, bool(bootstrap)),
+      run_eval=_ensemble_eval_fn(config, fit_config),
+      epoch_keys=lambda key: member_keys(key, k_members),
+      check_resume=lambda record: training_lib._check_resume(
+          record, config, fit_config, train, val, out_dir,
+          num_members=k_members, bootstrap=bootstrap),
+      desc=f'fit {train.robot} x{k_members}', progress=progress,
+      progress_fn=progress_fn)
 
-    arrays = tuple(jax.device_put(np.asarray(x)) for x in (
-        train.obs, train.actions, train.next_obs, train.dones))
-    val_arrays = tuple(jax.device_put(np.asarray(x)) for x in (
-        val.obs, val.actions, val.next_obs, val.dones))
-    starts_d, val_starts_d = jax.device_put(starts), jax.device_put(
-        val_starts)
-    run_epoch = _ensemble_epoch_fn(config, fit_config, bool(bootstrap))
-    run_eval = _ensemble_eval_fn(config, fit_config)
-    epoch_key = jax.random.fold_in(state['rng'], 0xE90C)
-
-    bar = None
-    if progress:
-      from tqdm.auto import tqdm
-      bar = tqdm(total=fit_config.max_epochs, initial=start_epoch,
-                 desc=f'fit {train.robot} x{k_members}', unit='epoch')
-    params, opt_state = state['params'], state['opt_state']
-    best_params = state['best_params']
-    windows = fit_config.num_batches * fit_config.batch_size * k_members
-    epoch = start_epoch
-    while stop_reason is None and epoch < fit_config.max_epochs:
-      t0 = time.perf_counter()
-      new_params, new_opt, tm = run_epoch(
-          params, opt_state, normalizer, arrays, starts_d,
-          member_keys(jax.random.fold_in(epoch_key, epoch), k_members))
-      vm = run_eval(new_params, normalizer, val_arrays, val_starts_d)
-      tm, vm = jax.device_get((tm, vm))
-      seconds = time.perf_counter() - t0
-      val_scores = np.asarray(vm[fit_config.monitor], np.float64)
-      bad = ~(np.asarray(tm['finite'], bool) & np.isfinite(val_scores))
-      if bad.any():
-        stop_reason = (
-            f'diverged in epoch {epoch} (members {np.flatnonzero(bad).tolist()}'
-            f': train loss {np.asarray(tm["loss"])[bad].tolist()}, '
-            f'validation {fit_config.monitor} {val_scores[bad].tolist()}); '
-            f'kept the params of epoch {epoch - 1} and the last good '
-            'checkpoint; try a lower learning_rate or grad_clip')
-        break
-      params, opt_state = new_params, new_opt
-      step += fit_config.num_batches
-      improved = np.array([
-          s < b * (1 - fit_config.min_delta) or e < 0 for s, b, e in zip(
-              val_scores, early['best_val'], early['best_epoch'])])
-      best_params = _where_members(jnp.asarray(improved), params,
-                                   best_params)
-      early = {
-          'best_val': [float(s) if i else b for s, b, i in zip(
-              val_scores, early['best_val'], improved)],
-          'best_epoch': [epoch if i else e for e, i in zip(
-              early['best_epoch'], improved)],
-          'bad_epochs': [0 if i else c + 1 for c, i in zip(
-              early['bad_epochs'], improved)]}
-      metrics = {f'train_{m}': np.asarray(tm[m]).tolist() for m in _METRICS}
-      metrics.update({f'val_{m}': np.asarray(vm[m]).tolist()
-                      for m in _METRICS})
-      metrics.update(grad_norm=np.asarray(tm['grad_norm']).tolist(),
-                     seconds=seconds, windows_per_s=windows / seconds)
-      history['epoch'].append(epoch)
-      for k, v in metrics.items():
-        history[k].append(v)
-      epoch += 1
-      if min(early['bad_epochs']) >= fit_config.patience:
-        stop_reason = (f'plateau: no validation improvement in '
-                       f'{fit_config.patience} epochs for any member (best '
-                       f'epochs {early["best_epoch"]})')
-      training_lib.end_epoch(
-          mngr, epoch,
-          training_lib.checkpoint_tree(state, params, opt_state,
-                                       best_params),
-          dict(record_base, epoch=epoch, step=step, early_stop=early,
-               history=history, stop_reason=stop_reason),
-          bar, {'loss': f'{np.mean(metrics["train_loss"]):.4f}',
-                'val_seq': f'{np.mean(metrics["val_seq"]):.4f}'},
-          progress_fn, metrics)
-    if bar is not None:
-      bar.close()
-    if stop_reason is None:
-      stop_reason = f'max_epochs ({fit_config.max_epochs}) reached'
-  finally:
-    if mngr is not None:
-      mngr.close()
-
-  if stop_reason.startswith('diverged'):
-    warnings.warn(f'self-model ensemble fit {stop_reason}', RuntimeWarning)
   model = EnsembleModel(params=best_params, normalizer=normalizer,
                         linear=linear, config=config)
   if out_dir:
     checkpoints.save_model(out_dir, model)
-  history = dict(history, best_epoch=early['best_epoch'],
-                 best_val=early['best_val'], monitor=fit_config.monitor,
-                 stop_reason=stop_reason, resumed_from=resumed_from,
-                 step=step, epochs_run=epoch, num_members=k_members,
-                 bootstrap=bool(bootstrap))
-  return model, history
+  return model, dict(loop, num_members=k_members, bootstrap=bool(bootstrap))

@@ -388,6 +388,205 @@ def end_epoch(mngr, epoch: int, tree: dict[str, Any], record: dict[str, Any],
     progress_fn(epoch - 1, metrics)
 
 
+@dataclasses.dataclass(frozen=True)
+class Members:
+  """The bookkeeping that differs between one fit and K members fitted at
+  once: early-stopping records (scalars for one fit, per-member lists for
+  K), metrics, best-params selection and the stop messages.
+
+  Attributes:
+    k: None for one model (:func:`fit`), else the ensemble's K.
+  """
+
+  k: int | None = None
+
+  def initial(self) -> dict[str, Any]:
+    return self._pack({'best_val': [math.inf] * (self.k or 1),
+                       'best_epoch': [-1] * (self.k or 1),
+                       'bad_epochs': [0] * (self.k or 1)})
+
+  def _lists(self, early: dict[str, Any]) -> dict[str, list]:
+    return {k: [v] for k, v in early.items()} if self.k is None else early
+
+  def _pack(self, lists: dict[str, list]) -> dict[str, Any]:
+    return {k: v[0] for k, v in lists.items()} if self.k is None else lists
+
+  def waiting(self, early: dict[str, Any]) -> int:
+    """Epochs since the last improvement, of the member that improved last."""
+    return min(self._lists(early)['bad_epochs'])
+
+  def update(self, early: dict[str, Any], scores: np.ndarray, epoch: int,
+             min_delta: float) -> tuple[dict[str, Any], np.ndarray]:
+    """(the new record, improved [K] bool) after an epoch's scores [K]."""
+    e = self._lists(early)
+    improved = np.array([s < b * (1 - min_delta) or be < 0 for s, b, be in
+                         zip(scores, e['best_val'], e['best_epoch'])])
+    return self._pack({
+        'best_val': [float(s) if i else b for s, b, i in zip(
+            scores, e['best_val'], improved)],
+        'best_epoch': [epoch if i else b for b, i in zip(
+            e['best_epoch'], improved)],
+        'bad_epochs': [0 if i else c + 1 for c, i in zip(
+            e['bad_epochs'], improved)]}), improved
+
+  def pick_best(self, improved: np.ndarray, params, best_params):
+    if self.k is None:
+      return params if improved[0] else best_params
+    mask = jnp.asarray(improved)
+
+    def pick(n, o):  # per member (leading axis)
+      return jnp.where(mask.reshape((-1,) + (1,) * (n.ndim - 1)), n, o)
+    return jax.tree_util.tree_map(pick, params, best_params)
+
+  def value(self, x):
+    """A metric for the history: a float, or a per-member list."""
+    return float(x) if self.k is None else np.asarray(x).tolist()
+
+  def diverged(self, epoch: int, bad: np.ndarray, loss, scores,
+               monitor: str) -> str:
+    keep = (f'kept the params of epoch {epoch - 1} and the last good '
+            'checkpoint; try a lower learning_rate or grad_clip')
+    if self.k is None:
+      return (f'diverged in epoch {epoch} (train loss {float(loss)}, '
+              f'validation {monitor} {float(scores[0])}); {keep}')
+    return (f'diverged in epoch {epoch} (members {np.flatnonzero(bad).tolist()}'
+            f': train loss {np.asarray(loss)[bad].tolist()}, validation '
+            f'{monitor} {scores[bad].tolist()}); {keep}')
+
+  def plateau(self, early: dict[str, Any], patience: int) -> str:
+    if self.k is None:
+      return (f'plateau: no validation improvement in {patience} epochs '
+              f'(best epoch {early["best_epoch"]})')
+    return (f'plateau: no validation improvement in {patience} epochs for '
+            f'any member (best epochs {early["best_epoch"]})')
+
+  def postfix(self, metrics: dict[str, Any], early: dict[str, Any]
+              ) -> dict[str, Any]:
+    out = {'loss': f'{np.mean(metrics["train_loss"]):.4f}',
+           'val_seq': f'{np.mean(metrics["val_seq"]):.4f}'}
+    if self.k is None:
+      out['best'] = early['best_epoch']
+    return out
+
+
+def run_fit_loop(members: Members, train, val, fit_config: FitConfig,
+                 state: dict[str, Any], starts: np.ndarray,
+                 val_starts: np.ndarray, *, out_dir: str | None,
+                 record_base: dict[str, Any], run_epoch, run_eval,
+                 epoch_keys: Callable[[jax.Array], jax.Array], mesh=None,
+                 check_resume: Callable[[dict[str, Any]], None],
+                 desc: str, progress: bool,
+                 progress_fn: Callable[[int, dict[str, Any]], None] | None
+                 ) -> tuple[Any, dict[str, Any]]:
+  """The epoch loop of :func:`fit` and ``ensemble.fit_ensemble``.
+
+  Resumes from ``out_dir``'s latest checkpoint (after ``check_resume`` on
+  its record), then per epoch: ``run_epoch`` (params, opt_state, normaliser,
+  data, starts, ``epoch_keys(fold_in(key, epoch))``), ``run_eval`` on the
+  validation windows, divergence check, early stopping, checkpoint, bar and
+  callback.
+
+  Returns:
+    (best params, history: per-epoch lists and ``best_epoch``, ``best_val``,
+    ``monitor``, ``stop_reason``, ``resumed_from``, ``step``,
+    ``epochs_run``).
+  """
+  normalizer = state['normalizer']
+  history: dict[str, Any] = {k: [] for k in (
+      ['epoch'] + [f'train_{m}' for m in _METRICS] + ['grad_norm'] +
+      [f'val_{m}' for m in _METRICS] + ['seconds', 'windows_per_s'])}
+  early = members.initial()
+  start_epoch, step, stop_reason, resumed_from = 0, 0, None, None
+  mngr = checkpoints.manager(out_dir) if out_dir else None
+  try:
+    if mngr is not None:
+      last, record = checkpoints.read_record(mngr)
+      if last is not None:
+        check_resume(record)
+        state = checkpoints.restore_training(mngr, last, state)
+        history, early = record['history'], record['early_stop']
+        start_epoch, step = record['epoch'], record['step']
+        stop_reason = record.get('stop_reason')
+        if stop_reason and stop_reason.startswith('plateau') and (
+            members.waiting(early) < fit_config.patience):
+          stop_reason = None  # more patience now: go on
+        resumed_from = last
+
+    arrays = tuple(jax.device_put(np.asarray(x)) for x in (
+        train.obs, train.actions, train.next_obs, train.dones))
+    val_arrays = tuple(jax.device_put(np.asarray(x)) for x in (
+        val.obs, val.actions, val.next_obs, val.dones))
+    starts_d, val_starts_d = jax.device_put(starts), jax.device_put(
+        val_starts)
+    if mesh is not None:  # data parallel: the data resident on every
+      # device once, not copied there every epoch
+      arrays, starts_d = sharding_lib.replicate((arrays, starts_d), mesh)
+    epoch_key = jax.random.fold_in(state['rng'], 0xE90C)
+
+    bar = None
+    if progress:
+      from tqdm.auto import tqdm
+      bar = tqdm(total=fit_config.max_epochs, initial=start_epoch, desc=desc,
+                 unit='epoch')
+    params, opt_state = state['params'], state['opt_state']
+    best_params = state['best_params']
+    windows = fit_config.num_batches * fit_config.batch_size * (members.k or 1)
+    epoch = start_epoch
+    while stop_reason is None and epoch < fit_config.max_epochs:
+      t0 = time.perf_counter()
+      new_params, new_opt, tm = run_epoch(
+          params, opt_state, normalizer, arrays, starts_d,
+          epoch_keys(jax.random.fold_in(epoch_key, epoch)))
+      vm = run_eval(new_params, normalizer, val_arrays, val_starts_d)
+      tm, vm = jax.device_get((tm, vm))
+      seconds = time.perf_counter() - t0
+      scores = np.atleast_1d(np.asarray(vm[fit_config.monitor], np.float64))
+      bad = ~(np.atleast_1d(np.asarray(tm['finite'], bool)) &
+              np.isfinite(scores))
+      if bad.any():
+        stop_reason = members.diverged(epoch, bad, tm['loss'], scores,
+                                       fit_config.monitor)
+        break
+      params, opt_state = new_params, new_opt
+      step += fit_config.num_batches
+      early, improved = members.update(early, scores, epoch,
+                                       fit_config.min_delta)
+      best_params = members.pick_best(improved, params, best_params)
+      metrics = {f'train_{m}': members.value(tm[m]) for m in _METRICS}
+      metrics.update({f'val_{m}': members.value(vm[m]) for m in _METRICS})
+      metrics.update(grad_norm=members.value(tm['grad_norm']),
+                     seconds=seconds, windows_per_s=windows / seconds)
+      history['epoch'].append(epoch)
+      for k, v in metrics.items():
+        history[k].append(v)
+      epoch += 1
+      if members.waiting(early) >= fit_config.patience:
+        stop_reason = members.plateau(early, fit_config.patience)
+      end_epoch(
+          mngr, epoch,
+          checkpoint_tree(state, params, opt_state, best_params),
+          dict(record_base, epoch=epoch, step=step, early_stop=early,
+               history=history, stop_reason=stop_reason),
+          bar, members.postfix(metrics, early), progress_fn, metrics)
+    if bar is not None:
+      bar.close()
+    if stop_reason is None:
+      stop_reason = f'max_epochs ({fit_config.max_epochs}) reached'
+  finally:
+    if mngr is not None:
+      mngr.close()
+
+  if stop_reason.startswith('diverged'):
+    import warnings
+    kind = 'self-model fit' if members.k is None else \
+        'self-model ensemble fit'
+    warnings.warn(f'{kind} {stop_reason}', RuntimeWarning)
+  return best_params, dict(
+      history, best_epoch=early['best_epoch'], best_val=early['best_val'],
+      monitor=fit_config.monitor, stop_reason=stop_reason,
+      resumed_from=resumed_from, step=step, epochs_run=epoch)
+
+
 def fit(train, val, model_config: SelfModelConfig | None = None,
         fit_config: FitConfig | None = None, out_dir: str | None = None,
         progress_fn: Callable[[int, dict[str, Any]], None] | None = None,
@@ -426,11 +625,6 @@ def fit(train, val, model_config: SelfModelConfig | None = None,
                               std_floor=fit_config.std_floor)
   linear = fit_linear(train, normalizer)
   state = initial_state(config, fit_config, normalizer, linear)
-  history: dict[str, Any] = {k: [] for k in (
-      ['epoch'] + [f'train_{m}' for m in _METRICS] + ['grad_norm'] +
-      [f'val_{m}' for m in _METRICS] + ['seconds', 'windows_per_s'])}
-  early = {'best_val': math.inf, 'best_epoch': -1, 'bad_epochs': 0}
-  start_epoch, step, stop_reason, resumed_from = 0, 0, None, None
   record_base = {
       'robot': train.robot, 'sensor_names': list(train.sensor_names),
       'fingerprints': {'train': train.fingerprint(),
@@ -438,105 +632,18 @@ def fit(train, val, model_config: SelfModelConfig | None = None,
       'model_config': config.to_dict(), 'fit_config': fit_config.to_dict(),
   }
 
-  mngr = checkpoints.manager(out_dir) if out_dir else None
-  try:
-    if mngr is not None:
-      last, record = checkpoints.read_record(mngr)
-      if last is not None:
-        _check_resume(record, config, fit_config, train, val, out_dir)
-        state = checkpoints.restore_training(mngr, last, state)
-        history, early = record['history'], record['early_stop']
-        start_epoch, step = record['epoch'], record['step']
-        stop_reason = record.get('stop_reason')
-        if stop_reason and stop_reason.startswith('plateau') and (
-            early['bad_epochs'] < fit_config.patience):
-          stop_reason = None  # more patience now: go on
-        resumed_from = last
+  run_epoch = make_epoch_fn(config, fit_config)
+  best_params, loop = run_fit_loop(
+      Members(None), train, val, fit_config, state, starts, val_starts,
+      out_dir=out_dir, record_base=record_base, run_epoch=run_epoch,
+      run_eval=make_eval_fn(config, fit_config),
+      epoch_keys=lambda key: key, mesh=getattr(run_epoch, 'mesh', None),
+      check_resume=lambda record: _check_resume(
+          record, config, fit_config, train, val, out_dir),
+      desc=f'fit {train.robot}', progress=progress, progress_fn=progress_fn)
 
-    arrays = tuple(jax.device_put(np.asarray(x)) for x in (
-        train.obs, train.actions, train.next_obs, train.dones))
-    val_arrays = tuple(jax.device_put(np.asarray(x)) for x in (
-        val.obs, val.actions, val.next_obs, val.dones))
-    starts_d, val_starts_d = jax.device_put(starts), jax.device_put(
-        val_starts)
-    run_epoch = make_epoch_fn(config, fit_config)
-    run_eval = make_eval_fn(config, fit_config)
-    if getattr(run_epoch, 'mesh', None) is not None:  # data parallel: the
-      # data resident on every device once, not copied there every epoch
-      arrays, starts_d = sharding_lib.replicate((arrays, starts_d),
-                                                run_epoch.mesh)
-    epoch_key = jax.random.fold_in(state['rng'], 0xE90C)
-
-    bar = None
-    if progress:
-      from tqdm.auto import tqdm
-      bar = tqdm(total=fit_config.max_epochs, initial=start_epoch,
-                 desc=f'fit {train.robot}', unit='epoch')
-    params, opt_state = state['params'], state['opt_state']
-    best_params = state['best_params']
-    windows = fit_config.num_batches * fit_config.batch_size
-    epoch = start_epoch
-    while stop_reason is None and epoch < fit_config.max_epochs:
-      t0 = time.perf_counter()
-      new_params, new_opt, tm = run_epoch(
-          params, opt_state, normalizer, arrays, starts_d,
-          jax.random.fold_in(epoch_key, epoch))
-      vm = run_eval(new_params, normalizer, val_arrays, val_starts_d)
-      tm, vm = jax.device_get((tm, vm))
-      seconds = time.perf_counter() - t0
-      val_score = float(vm[fit_config.monitor])
-      if not (bool(tm['finite']) and np.isfinite(val_score)):
-        stop_reason = (
-            f'diverged in epoch {epoch} (train loss {float(tm["loss"])}, '
-            f'validation {fit_config.monitor} {val_score}); kept the params '
-            f'of epoch {epoch - 1} and the last good checkpoint; try a '
-            'lower learning_rate or grad_clip')
-        break
-      params, opt_state = new_params, new_opt
-      step += fit_config.num_batches
-      if val_score < early['best_val'] * (1 - fit_config.min_delta) or (
-          early['best_epoch'] < 0):
-        early = {'best_val': val_score, 'best_epoch': epoch, 'bad_epochs': 0}
-        best_params = params
-      else:
-        early = dict(early, bad_epochs=early['bad_epochs'] + 1)
-      metrics = {f'train_{m}': float(tm[m]) for m in _METRICS}
-      metrics.update({f'val_{m}': float(vm[m]) for m in _METRICS})
-      metrics.update(grad_norm=float(tm['grad_norm']), seconds=seconds,
-                     windows_per_s=windows / seconds)
-      history['epoch'].append(epoch)
-      for k, v in metrics.items():
-        history[k].append(v)
-      epoch += 1
-      if early['bad_epochs'] >= fit_config.patience:
-        stop_reason = (f'plateau: no validation improvement in '
-                       f'{fit_config.patience} epochs (best epoch '
-                       f'{early["best_epoch"]})')
-      end_epoch(
-          mngr, epoch,
-          checkpoint_tree(state, params, opt_state, best_params),
-          dict(record_base, epoch=epoch, step=step, early_stop=early,
-               history=history, stop_reason=stop_reason),
-          bar, {'loss': f'{metrics["train_loss"]:.4f}',
-                'val_seq': f'{metrics["val_seq"]:.4f}',
-                'best': early['best_epoch']}, progress_fn, metrics)
-    if bar is not None:
-      bar.close()
-    if stop_reason is None:
-      stop_reason = f'max_epochs ({fit_config.max_epochs}) reached'
-  finally:
-    if mngr is not None:
-      mngr.close()
-
-  if stop_reason.startswith('diverged'):
-    import warnings
-    warnings.warn(f'self-model fit {stop_reason}', RuntimeWarning)
   model = SelfModel(params=best_params, normalizer=normalizer, linear=linear,
                     config=config)
   if out_dir:
     checkpoints.save_model(out_dir, model)
-  history = dict(history, best_epoch=early['best_epoch'],
-                 best_val=early['best_val'], monitor=fit_config.monitor,
-                 stop_reason=stop_reason, resumed_from=resumed_from,
-                 step=step, epochs_run=epoch)
-  return model, history
+  return model, loop

@@ -145,10 +145,8 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--out', default=None, help='JSON results file')
   args = p.parse_args(argv)
   if args.tiny:
-    defaults = p.parse_args([])
-    for k, v in TINY.items():
-      if getattr(args, k) == getattr(defaults, k):
-        setattr(args, k, v)
+    from zsl_jax.data_cli import fill_defaults
+    fill_defaults(p, args, TINY)
   args.fit = [_spec(x) for x in args.fit.split(';') if x]
   args.eval = [_spec(x) for x in args.eval.split(';') if x]
   return args

@@ -246,10 +246,8 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--out', default=None, help='JSON output file')
   args = p.parse_args(argv)
   if args.tiny:
-    defaults = p.parse_args([])
-    for k, v in TINY.items():
-      if getattr(args, k) == getattr(defaults, k):
-        setattr(args, k, v)
+    from zsl_jax.data_cli import fill_defaults
+    defaults = fill_defaults(p, args, TINY)
     if args.tuples == defaults.tuples:
       args.tuples = de.TINY['tuples']
     if args.real_evals == defaults.real_evals:

@@ -31,6 +31,21 @@ def correlation(text: str) -> float | tuple[float, ...]:
   return values[0] if len(values) == 1 else tuple(values)
 
 
+def fill_defaults(parser: argparse.ArgumentParser, args: argparse.Namespace,
+                  values: dict) -> argparse.Namespace:
+  """Sets each of ``values`` on ``args`` where the user kept the parser's
+  default (a preset such as ``--tiny`` that explicit flags still override).
+
+  Returns:
+    The parser's defaults, for presets that need more than this.
+  """
+  defaults = parser.parse_args([])
+  for k, v in values.items():
+    if getattr(args, k) == getattr(defaults, k):
+      setattr(args, k, v)
+  return defaults
+
+
 def choice_of(registry: dict, kind: str):
   """argparse type: a registry name; unknown names list the valid ones."""
 

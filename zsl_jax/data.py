@@ -1,7 +1,8 @@
 """Random-rollout datasets: the robot moves at random, we record what it feels.
 
 ``collect`` steps ``num_envs`` copies of a robot in ``vmap``, with ``lax.scan``
-over time, uniform random actions in [-1, 1] and an automatic reset when an
+over time, uniform random actions in [-1, 1] (independent, as in the paper,
+or correlated in time: ``action_correlation``) and an automatic reset when an
 episode ends (a fall, or the robot's episode length). The result is a
 :class:`Dataset` of per-env streams; every (S_t, A_t, S_{t+1}) tuple and every
 length-n window that does not cross a reset can be drawn from it.
@@ -309,8 +310,7 @@ def make_collect_fn(env, num_envs: int, block: int, reset_every: int,
   """Builds a jitted function that advances ``num_envs`` envs ``block`` steps.
 
   Random actions (see :func:`random_actions`), auto-reset on termination or
-  time limit. Fresh reset states
-  are drawn once every ``reset_every`` steps (an MJX reset costs about a
+  time limit. Fresh reset states are drawn once every ``reset_every`` steps (an MJX reset costs about a
   physics step, so drawing one every step would cost up to a fifth of the
   rollout); an env that ends twice within one such stretch starts from the
   same fresh state twice, which is harmless for a random dataset.

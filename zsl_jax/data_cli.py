@@ -22,12 +22,14 @@ def correlation(text: str) -> float | tuple[float, ...]:
   values = []
   for part in text.split(','):
     try:
-      value = float(part)
+      values.append(float(part))
     except ValueError:
       raise argparse.ArgumentTypeError(f'{part!r} is not a number') from None
-    if not 0.0 <= value < 1.0:
-      raise argparse.ArgumentTypeError(f'must be in [0, 1), got {value:g}')
-    values.append(value)
+  from zsl_jax.data import env_correlations  # the one range rule
+  try:
+    env_correlations(values, len(values))
+  except ValueError as e:
+    raise argparse.ArgumentTypeError(str(e)) from None
   return values[0] if len(values) == 1 else tuple(values)
 
 

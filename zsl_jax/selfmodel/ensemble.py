@@ -47,10 +47,10 @@ from zsl_jax.selfmodel.model import (Hidden, SelfModel, SelfModelConfig,
 from zsl_jax.selfmodel.normalizer import Normalizer
 from zsl_jax.selfmodel.training import FitConfig
 
-# The fit's own helpers (data checks, validation windows, resume checks),
-# so an ensemble fit refuses and resumes exactly as fit() does.
+# The fit's own helpers (data checks, validation windows, resume checks,
+# the epoch loop), so an ensemble fit refuses and resumes exactly as fit()
+# does.
 # pylint: disable=protected-access
-_METRICS = training_lib._METRICS
 
 
 # -- helpers ----------------------------------------------------------------

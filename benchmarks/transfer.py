@@ -19,10 +19,12 @@ same starts, and the transfer gap |predicted - real| / |real|:
   dataset_starts  mean, --dataset-starts (0.5) of the episodes start from
                   training-data states
 
---member, --penalty, --threshold, --dataset-starts also change any option
-(name the variant with --label). The prediction uses the option's member
-choice without its penalty or threshold (those shape training, not the
-model's forecast); the objective PPO reached is recorded beside it.
+--member, --penalty, --threshold, --dataset-starts and --fall-margin also
+change any option (name the variant with --label; --fall-margin, a stricter
+fall rule in the model only, needs no ensemble). The prediction uses the
+option's member choice without its penalty, threshold or margin (those
+shape training, not the model's forecast); the objective PPO reached is
+recorded beside it.
 
 The models are fitted once per (robot, seed) and cached in --model-dir
 (``single_s{seed}``, ``ensemble_k{K}_s{seed}``, with ``fit_record.json``), so
@@ -58,6 +60,7 @@ import numpy as np
 
 import zsl_jax  # noqa: F401  (installs the brax compat shim)
 from zsl_jax.jsonio import finite, write_json
+from zsl_jax.policy.cli import fall_margin
 
 OPTIONS = ('single', 'mean', 'episode', 'step', 'penalty', 'threshold',
            'dataset_starts')
@@ -194,6 +197,8 @@ def env_options(args, fit_record: dict[str, Any], val, model
     opts['dataset_starts'] = args.dataset_starts
   if args.halt_penalty is not None:
     opts['halt_penalty'] = args.halt_penalty
+  if args.fall_margin is not None:
+    opts['fall_margin'] = args.fall_margin
   if args.threshold is not None:
     opts['disagreement_threshold'] = args.threshold
   elif args.option == 'threshold':
@@ -463,6 +468,9 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--halt-penalty', type=float, default=None)
   p.add_argument('--dataset-starts', type=float, default=None,
                  help='fraction of dataset starts (the option: 0.5)')
+  p.add_argument('--fall-margin', type=fall_margin, default=None,
+                 metavar='HEIGHT,PITCH',
+                 help='stricter fall rule in the model (as zsl train)')
   p.add_argument('--steps', type=int, default=None, help='PPO steps')
   p.add_argument('--fit-epochs', type=int, default=None,
                  help='cap on the fit\'s epochs (default FitConfig\'s)')

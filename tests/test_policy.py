@@ -144,6 +144,72 @@ def test_diverging_model_ends_episode_without_nan(model):
   assert np.all(np.isfinite(n.obs))
 
 
+class _Planted:
+  """A self-model whose every prediction is one given state."""
+
+  def __init__(self, base, state):
+    self.base, self.state = base, state
+    self.config, self.normalizer = base.config, base.normalizer
+
+  def init_hidden(self, shape):
+    return self.base.init_hidden(shape)
+
+  def observe(self, hidden, obs):
+    return self.base.observe(hidden, obs)
+
+  def predict(self, hidden, action):
+    return self.base.predict(hidden, action)[0], self.state
+
+
+def test_fall_margin_narrows_the_fall_rule_in_the_model_only(model):
+  from zsl_jax.policy.model_env import narrowed_fall_rule
+  inf = float('inf')
+  spec = envs.sensor_spec(ROBOT)
+  # ant falls below z = 0.2 (pitch unbounded); the planted prediction is at
+  # 0.4 m, moving forward at 1 m/s.
+  state = jnp.zeros(spec.size).at[spec.index('z')].set(0.4).at[
+      spec.index('vel_x')].set(1.0)
+  planted = _Planted(model, state)
+  start, a = state.at[spec.index('z')].set(0.55), jnp.zeros(8)
+  plain = ModelEnv(planted, ROBOT, 'walk')
+  strict = ModelEnv(planted, ROBOT, 'walk', fall_margin=(0.3, 0.5))
+  loose = ModelEnv(planted, ROBOT, 'walk', fall_margin=(0.1, 0.5))
+  assert strict.ctx.robot.healthy_z == (pytest.approx(0.5), inf)
+  assert strict.ctx.robot.healthy_pitch == (-inf, inf)  # no finite edge
+  assert strict.real_env.robot.healthy_z == (0.2, inf)  # the real rule stays
+  steps = {name: env.step(env.reset_from(start), a) for name, env in
+           (('plain', plain), ('strict', strict), ('loose', loose))}
+  # The same prediction and reward everywhere; only the strict rule (edge
+  # at 0.5 m) ends the episode at 0.4 m.
+  for n in steps.values():
+    np.testing.assert_array_equal(n.obs, state)
+    assert float(n.reward) == 1.0
+  assert {k: float(n.done) for k, n in steps.items()} == {
+      'plain': 0.0, 'strict': 1.0, 'loose': 0.0}
+  # hopper's z > 0.8, |pitch| < 1 with (0.1, 0.3): z > 0.9, |pitch| < 0.7.
+  hopper = envs.get_robot('hopper')
+  strict_hopper = narrowed_fall_rule(hopper, 0.1, 0.3)
+  assert strict_hopper.healthy_z == (pytest.approx(0.9), inf)
+  assert strict_hopper.healthy_pitch == (pytest.approx(-0.7),
+                                         pytest.approx(0.7))
+  assert narrowed_fall_rule(hopper, 0.0, 0.0) is hopper
+  with pytest.raises(ValueError, match='no healthy pitch'):
+    narrowed_fall_rule(hopper, 0.0, 1.0)
+  for bad in ((-0.1, 0.0), (0.1,), ('x', 0)):
+    with pytest.raises(ValueError):
+      ModelEnv(model, ROBOT, 'walk', fall_margin=bad)
+  # The CLI flag: HEIGHT,PITCH, passed on as a model env option.
+  from zsl_jax import cli
+  from zsl_jax.policy.cli import model_env_options
+  parser = cli.build_parser()
+  args = parser.parse_args(['train', '--model', 'm', '--task', 'walk',
+                            '--fall-margin', '0.1,0.3'])
+  assert model_env_options(args) == {'fall_margin': (0.1, 0.3)}
+  for bad in ('0.1', '0.1,-1', 'a,b'):
+    with pytest.raises(SystemExit):
+      parser.parse_args(['run', '--robot', 'hopper', '--fall-margin', bad])
+
+
 # -- bad input -----------------------------------------------------------------------
 def test_bad_inputs(model, dataset):
   with pytest.raises(ValueError, match='robot'):

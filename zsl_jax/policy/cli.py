@@ -10,9 +10,10 @@ finish in minutes; on an accelerator they are the paper's (100,000 random
 tuples, 100-step training windows, 1,000,000 PPO steps per task).
 
 ``--members K`` fits an ensemble instead of one model; ``--member``,
-``--disagreement-penalty``, ``--disagreement-threshold``, ``--halt-penalty``
-and ``--dataset-starts`` (also flags of ``zsl train``) set the model env's
-uncertainty options (``zsl_jax.policy.model_env``).
+``--disagreement-penalty``, ``--disagreement-threshold``, ``--halt-penalty``,
+``--dataset-starts`` and ``--fall-margin`` (also flags of ``zsl train``) set
+the model env's uncertainty options (``zsl_jax.policy.model_env``); the
+last two need no ensemble.
 """
 
 from __future__ import annotations
@@ -43,7 +44,20 @@ def _tasks(text: str) -> list[str]:
 # given", so the env's own defaults stand.
 _MODEL_ENV_OPTIONS = ('member', 'disagreement_penalty',
                       'disagreement_threshold', 'halt_penalty',
-                      'dataset_starts')
+                      'dataset_starts', 'fall_margin')
+# The options a single model can take (the others act on disagreement).
+_SINGLE_MODEL_OPTIONS = {'dataset_starts', 'fall_margin'}
+
+
+def fall_margin(text: str) -> tuple[float, float]:
+  """'H,P' (metres, radians) -> (H, P), both >= 0."""
+  from zsl_jax.policy.model_env import check_fall_margin
+  try:
+    return check_fall_margin([float(v) for v in text.split(',')])
+  except ValueError:
+    raise argparse.ArgumentTypeError(
+        f'expected HEIGHT,PITCH (two numbers >= 0, e.g. 0.1,0.3), got '
+        f'{text!r}') from None
 
 
 def _add_model_env_args(p, member_only: bool = False) -> None:
@@ -67,6 +81,12 @@ def _add_model_env_args(p, member_only: bool = False) -> None:
   g.add_argument('--dataset-starts', type=float, default=None,
                  help='fraction of episodes started from states of the '
                  'dataset (needs the data) instead of real resets')
+  g.add_argument('--fall-margin', type=fall_margin, default=None,
+                 metavar='HEIGHT,PITCH',
+                 help='in the model only, end episodes this close (m, rad) '
+                 'to the edges of the robot\'s fall rule (e.g. 0.1,0.3): '
+                 'keeps policies off the edge where small model errors '
+                 'decide the fall')
 
 
 def model_env_options(args) -> dict[str, Any]:
@@ -282,7 +302,7 @@ def run_pipeline(args) -> int:
 
   env_options = model_env_options(args)
   if env_options and args.members < 2:
-    keys = set(env_options) - {'dataset_starts'}
+    keys = set(env_options) - _SINGLE_MODEL_OPTIONS
     if keys:
       raise ValueError(f'{", ".join(sorted(keys))} need an ensemble: pass '
                        '--members K (K >= 2)')

@@ -30,6 +30,16 @@ they do not):
 * ``dataset_starts``: this fraction of episodes starts from a state of the
   dataset (any state the model was fit on), the rest from real resets.
 
+One option needs no ensemble:
+
+* ``fall_margin``: (height m, pitch rad) by which the model's fall rule is
+  stricter than the robot's: a predicted state ends the episode once it is
+  that close to the healthy range's edges (hopper's z > 0.8, |pitch| < 1
+  becomes z > 0.9, |pitch| < 0.7 for (0.1, 0.3)). PPO drives policies to
+  the edge of the fall rule, where a model's small error decides on which
+  side of it the real robot ends; the margin keeps them off that edge.
+  Rewards are unchanged, and the real env keeps the robot's own rule.
+
 The per-episode member lives in ``pipeline_state`` with a step counter, and
 is drawn afresh at an episode's first step (counter 0), so an auto-reset
 episode gets a new one rather than the first reset's. The random stream
@@ -51,7 +61,8 @@ Example::
 
 from __future__ import annotations
 
-from typing import Any
+import dataclasses
+from typing import Any, Sequence
 
 import jax
 import jax.numpy as jnp
@@ -126,6 +137,36 @@ def initial_states(dataset) -> np.ndarray:
   return np.concatenate(starts, axis=0).astype(np.float32)
 
 
+def check_fall_margin(margin: Sequence[float]) -> tuple[float, float]:
+  """(height, pitch) as floats; ValueError unless two numbers >= 0."""
+  values = tuple(float(v) for v in margin)
+  if len(values) != 2 or not all(v >= 0 for v in values):
+    raise ValueError('fall_margin must be two numbers >= 0 (height, pitch), '
+                     f'got {margin!r}')
+  return values
+
+
+def narrowed_fall_rule(robot: envs_lib.RobotConfig, height: float,
+                       pitch: float) -> envs_lib.RobotConfig:
+  """``robot`` with its healthy z and pitch ranges narrowed at finite ends.
+
+  Raises:
+    ValueError: a margin leaves an empty range.
+  """
+  def narrow(bounds, m, what):
+    lo, hi = bounds
+    lo, hi = lo + m if np.isfinite(lo) else lo, hi - m if np.isfinite(hi) else hi
+    if not lo < hi:
+      raise ValueError(f'fall_margin {m} leaves no healthy {what} for '
+                       f'{robot.name} (range {bounds})')
+    return (float(lo), float(hi))
+  if not (height or pitch):
+    return robot
+  return dataclasses.replace(
+      robot, healthy_z=narrow(robot.healthy_z, height, 'height'),
+      healthy_pitch=narrow(robot.healthy_pitch, pitch, 'pitch'))
+
+
 class ModelEnv(brax_base.Env):
   """A robot's task, simulated by its self-model (brax ``Env`` contract).
 
@@ -151,6 +192,9 @@ class ModelEnv(brax_base.Env):
       threshold is ``-halt_penalty`` (0: that unreliable step earns nothing).
     dataset_starts: the fraction, in [0, 1], of episodes that start from a
       state of ``dataset`` (drawn from all its S_t) instead of a real reset.
+    fall_margin: (height, pitch) >= 0 by which the healthy ranges of the
+      robot's fall rule narrow at both finite ends, in the model only (see
+      the module docstring); (0, 0): the robot's rule.
 
   Raises:
     ValueError: unknown task, reset mode or member mode, an uncertainty
@@ -163,7 +207,8 @@ class ModelEnv(brax_base.Env):
                n_frames: int | None = None, *, member: str = 'mean',
                disagreement_penalty: float = 0.0,
                disagreement_threshold: float | None = None,
-               halt_penalty: float = 0.0, dataset_starts: float = 0.0):
+               halt_penalty: float = 0.0, dataset_starts: float = 0.0,
+               fall_margin: Sequence[float] = (0.0, 0.0)):
     if reset not in RESETS:
       raise ValueError(f'reset must be one of {RESETS}, got {reset!r}')
     if member not in MEMBERS:
@@ -194,7 +239,12 @@ class ModelEnv(brax_base.Env):
                                task=task, n_frames=n_frames)
     self.robot = self._real.robot
     self.spec = self._real.spec
-    self.ctx = self._real.ctx
+    self.fall_margin = check_fall_margin(fall_margin)
+    # The task context the model's steps are scored with: the robot's, or
+    # one whose fall rule is narrowed by the margin.
+    self.ctx = dataclasses.replace(
+        self._real.ctx, robot=narrowed_fall_rule(self.robot,
+                                                 *self.fall_margin))
     self.task_name = task
     self._task = envs_lib.get_task(task)
     check_compatible(self_model, self.robot, self.spec,

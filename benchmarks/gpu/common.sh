@@ -20,6 +20,9 @@ elapsed() { echo $(( $(date +%s) - T0 )); }
 # Seconds left to this call, at least 1: `timeout 0` would mean no limit at
 # all (session 5 lost a whole call's results that way).
 left() { local l=$(( ${LIMIT:-540} - $(elapsed) )); echo $(( l > 0 ? l : 1 )); }
+# Runs shell commands (where `zsl` may appear) in a child shell cut off at
+# the call's LIMIT: `timeout` cannot run a shell function itself.
+limited() { timeout $(left) bash -c "$(declare -f zsl); cd /tmp; set -e; $*"; }
 finish() {  # what comes back is small: no checkpoints or datasets (16 MiB a file)
   tar czf "$OUT/$NAME.tgz" --exclude='*.npz' --exclude='checkpoints' \
     --exclude='selfmodel' --exclude='train' --exclude='policy' \

@@ -15,7 +15,7 @@ for r in $ROBOTS; do
     name=${v%%:*}; flags=""; [ "$name" != "$v" ] && flags=${v#*:}
     run=$r; [ "$name" != base ] && run=${r}_$name
     RUNS+=($run)
-    (timeout $(left) bash -c "$(declare -f zsl); cd /tmp; zsl run --robot $r --tasks ${TASKS:-walk,jump} --out $O/$run --no-progress --force ${X[*]} ${EXTRA:-} ${flags//+/ }" > $O/run_$run.log 2>&1) &
+    limited "zsl run --robot $r --tasks ${TASKS:-walk,jump} --out $O/$run --no-progress --force ${X[*]} ${EXTRA:-} ${flags//+/ }" > $O/run_$run.log 2>&1 &
   done
 done
 wait

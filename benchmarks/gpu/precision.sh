@@ -23,7 +23,7 @@ job() {  # label precision (default|highest) shell commands
   local label=$1 prec=$2; shift 2
   (
     [ "$prec" = highest ] && export JAX_DEFAULT_MATMUL_PRECISION=highest
-    timeout $(left) bash -c "$(declare -f zsl); cd /tmp; set -e; $*" > $O/$label.log 2>&1
+    limited "$*" > $O/$label.log 2>&1
     echo "[$label] rc $? at $(elapsed) s"
   ) &
 }

@@ -155,7 +155,10 @@ def narrowed_fall_rule(robot: envs_lib.RobotConfig, height: float,
   """
   def narrow(bounds, m, what):
     lo, hi = bounds
-    lo, hi = lo + m if np.isfinite(lo) else lo, hi - m if np.isfinite(hi) else hi
+    if np.isfinite(lo):
+      lo += m
+    if np.isfinite(hi):
+      hi -= m
     if not lo < hi:
       raise ValueError(f'fall_margin {m} leaves no healthy {what} for '
                        f'{robot.name} (range {bounds})')

@@ -90,9 +90,12 @@ def pick_seq_len(train, val, longest: int) -> int:
   raise ValueError('the data holds no 5-step window inside one episode')
 
 
-def fit_model(robot: str, tuples: int, seed: int, tiny: bool
-              ) -> tuple[Any, dict[str, Any]]:
+def fit_model(robot: str, tuples: int, seed: int, tiny: bool,
+              fit_epochs: int | None = None) -> tuple[Any, dict[str, Any]]:
   """Collects random data and fits a self-model.
+
+  ``fit_epochs`` caps the fit's epochs (``FitConfig.max_epochs``, 200 by
+  default with early stopping): ``zsl run``'s ``--fit-epochs``.
 
   Returns:
     (the SelfModel, a JSON record: tuple counts, seconds, fit summary).
@@ -116,6 +119,8 @@ def fit_model(robot: str, tuples: int, seed: int, tiny: bool
   else:
     model_cfg = SelfModelConfig()
     fit_cfg = FitConfig(seed=seed)
+  if fit_epochs:
+    fit_cfg = dataclasses.replace(fit_cfg, max_epochs=fit_epochs)
   fit_cfg = dataclasses.replace(
       fit_cfg, seq_len=pick_seq_len(train, val, fit_cfg.seq_len))
   t0 = time.perf_counter()
@@ -192,13 +197,13 @@ def train_until(env, config, target: float | None,
 
 
 def run_model_config(robot: str, task: str, tuples: int, seed: int,
-                     tiny: bool = False, episodes: int | None = None
-                     ) -> dict[str, Any]:
+                     tiny: bool = False, episodes: int | None = None,
+                     fit_epochs: int | None = None) -> dict[str, Any]:
   """collect -> fit -> PPO in the model -> MJX return; a JSON record."""
   from zsl_jax.policy.evaluate import evaluate, json_summary
   from zsl_jax.policy.model_env import ModelEnv
   from zsl_jax.policy.train import train_policy
-  model, rec = fit_model(robot, tuples, seed, tiny)
+  model, rec = fit_model(robot, tuples, seed, tiny, fit_epochs)
   ppo = model_ppo_config(robot, seed, tiny)
   env = ModelEnv(model, robot, task)
   t0 = time.perf_counter()
@@ -263,6 +268,9 @@ def parse(argv=None) -> argparse.Namespace:
                  help='baseline length in real steps (default 1,000,000)')
   p.add_argument('--episodes', type=int, default=None,
                  help='MJX evaluation episodes of the model-trained policy')
+  p.add_argument('--fit-epochs', type=int, default=None,
+                 help='cap the self-model fit at this many epochs (default: '
+                 'FitConfig.max_epochs with early stopping)')
   p.add_argument('--out-dir', default='runs/data_efficiency')
   p.add_argument('--force', action='store_true', help='redo an existing file')
   p.add_argument('--tiny', action='store_true', help='CPU smoke sizes')
@@ -303,7 +311,7 @@ def main(argv=None) -> dict[str, Any]:
                           args.real_steps)
   else:
     result = run_model_config(args.robot, args.task, args.tuples, args.seed,
-                              args.tiny, args.episodes)
+                              args.tiny, args.episodes, args.fit_epochs)
   result.update(total_s=time.perf_counter() - t0,
                 device=str(jax.devices()[0].device_kind),
                 backend=jax.default_backend())

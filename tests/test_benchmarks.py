@@ -59,7 +59,9 @@ def test_ppo_speed_tiny(mods, tmp_path):
 
 def test_data_efficiency_model_and_resume(mods, out_dir, capsys):
   de = mods['data_efficiency']
-  argv = ['--tiny', '--seed', '0', '--out-dir', str(out_dir)]
+  # --fit-epochs caps the fit (the tiny preset's own cap is 2 epochs).
+  argv = ['--tiny', '--seed', '0', '--out-dir', str(out_dir),
+          '--fit-epochs', '1']
   result = de.main(argv)
   path = out_dir / 'model_hopper_walk_n2000_s0.json'
   assert path.exists() and result['path'] == str(path)
@@ -70,6 +72,7 @@ def test_data_efficiency_model_and_resume(mods, out_dir, capsys):
   assert _finite(written['mjx_return'], written['random_return'],
                  written['model_predicted_return'], written['fit_s'])
   assert written['model_steps'] > 0
+  assert written['fit_epochs'] == written['fit_config']['max_epochs'] == 1
   capsys.readouterr()
   # The same configuration again: the existing file is kept.
   mtime = path.stat().st_mtime_ns

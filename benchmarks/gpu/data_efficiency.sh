@@ -6,7 +6,8 @@
 # configuration is its own data_efficiency.py process writing its JSON into
 # DIR (skipped when it exists, so a cut-off sweep resumes where it stopped
 # when DIR is carried to the next call); summarize.py makes the table, the
-# plot and a JSON at the end.
+# plot and a JSON at the end. EXTRA: flags for every model run (e.g.
+# "--fit-epochs 40", zsl run's GPU cap).
 #   ROBOTS=hopper SEEDS="0 1 2" bash benchmarks/gpu/data_efficiency.sh   (TINY=1: CPU)
 DIR=${DIR:-$(dirname "$0")/../../runs/data_efficiency}
 mkdir -p "$DIR" && DIR=$(cd "$DIR" && pwd) || exit  # before common.sh's cd
@@ -20,7 +21,7 @@ for r in $ROBOTS; do
   for s in $SEEDS; do
     de --robot $r --baseline --seed $s > $O/baseline_${r}_s$s.log 2>&1 &
     for n in $SIZES; do
-      de --robot $r --tuples $n --seed $s > $O/model_${r}_n${n}_s$s.log 2>&1 &
+      de --robot $r --tuples $n --seed $s ${EXTRA:-} > $O/model_${r}_n${n}_s$s.log 2>&1 &
     done
   done
 done

@@ -127,6 +127,19 @@ def factors(models: list[dict], baselines: list[dict]) -> list[dict]:
   return out
 
 
+def spread(values: list[float], fmt: str) -> str:
+  """'mean ± std (min to max)' over seeds; one seed: the value alone."""
+  if len(values) == 1:
+    return format(values[0], fmt)
+  v = np.asarray(values, float)
+  return (f'{format(v.mean(), fmt)} ± {format(v.std(), ".2g")} '
+          f'({format(v.min(), fmt)} to {format(v.max(), fmt)})')
+
+
+def seeds(n: int) -> str:
+  return f'{n} seed{"" if n == 1 else "s"}'
+
+
 def table(rows: list[dict]) -> tuple[str, list[dict]]:
   """The markdown table (robot x size) and its cells."""
   cells = defaultdict(list)
@@ -135,7 +148,7 @@ def table(rows: list[dict]) -> tuple[str, list[dict]]:
   robots = sorted({r['robot'] for r in rows},
                   key=lambda x: (list(PAPER).index(x) if x in PAPER else 99, x))
   sizes = sorted({r['tuples'] for r in rows} | set(SIZES))
-  lines = ['| robot | tuples | seeds | MJX return | factor (mean ± std) | '
+  lines = ['| robot | tuples | seeds | MJX return | factor | '
            'paper |', '|---|---:|---:|---:|---:|---:|']
   out = []
   for robot in robots:
@@ -154,11 +167,10 @@ def table(rows: list[dict]) -> tuple[str, list[dict]]:
               'lower_bound': bound, 'paper': paper}
       out.append(cell)
       fs = ('n/a (no baseline)' if not f else
-            f'{">" if bound else ""}{cell["factor_mean"]:.3g} ± '
-            f'{cell["factor_std"]:.2g}')
+            f'{">" if bound else ""}{spread(f, ".3g")}')
       warn = ' (<3 seeds)' if len(rs) < 3 else ''
       lines.append(f'| {robot} | {n:,} | {len(rs)}{warn} | '
-                   f'{cell["return_mean"]:.4g} | {fs} | '
+                   f'{spread(ret, ".4g")} | {fs} | '
                    f'{paper if paper is not None else "-"} |')
   return '\n'.join(lines), out
 
@@ -179,13 +191,13 @@ def plot(models: list[dict], baselines: list[dict], path: str) -> str:
     bs = [b for b in baselines if b['robot'] == robot]
     if bs:
       s, r = mean_curve(bs)
-      ax.plot(s, r, color='k', lw=2, label=f'real-env PPO ({len(bs)} seeds)')
+      ax.plot(s, r, color='k', lw=2, label=f'real-env PPO ({seeds(len(bs))})')
     for i, n in enumerate(sorted({m['tuples'] for m in models
                                   if m['robot'] == robot})):
       rets = [m['mjx_return'] for m in models
               if m['robot'] == robot and m['tuples'] == n]
       ax.axhline(np.mean(rets), color=f'C{i}', ls='--',
-                 label=f'self-model, {n:,} tuples ({len(rets)} seeds)')
+                 label=f'self-model, {n:,} tuples ({seeds(len(rets))})')
     ax.set_title(robot)
     ax.set_xlabel('real env steps')
     ax.set_ylabel('MJX return')

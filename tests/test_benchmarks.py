@@ -135,7 +135,10 @@ def test_summarize_known_answer(mods, tmp_path):
   assert cells[1000]['factor_mean'] == pytest.approx(12.5)
   assert cells[1000]['paper'] == 212.0 and cells[1000]['seeds'] == 3
   assert cells[10000]['lower_bound']
-  assert '| ant | 1,000 | 3 |' in res['table'] and '>3 ±' in res['table']
+  # Spread over seeds: mean ± std (min to max); one seed: its value alone.
+  assert ('| ant | 1,000 | 3 | 10 ± 4.1 (5 to 15) | 12.5 ± 7.4 (5 to 22.5) '
+          '| 212.0 |') in res['table']
+  assert '| ant | 10,000 | 1 (<3 seeds) | 99 | >3 | 21.5 |' in res['table']
 
 
 @pytest.mark.skipif(not os.environ.get('ZSL_SLOW_TESTS'),

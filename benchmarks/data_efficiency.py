@@ -21,6 +21,10 @@ squeeze each real step for more gradient steps; 256 envs and 4 passes
 (``ppo_config``) spend ~8x more real steps per update. Learning rate,
 entropy, discount, networks and episode length stay ``ppo_config``'s, the
 same as the model-trained PPO, so the two optimise the same objective.
+The long run's 41 evaluations are 26,624 real steps apart; a second, short
+run of the same settings (``--early-steps``, 102,400 by default) is
+evaluated after every update, so the curve's start, where model-trained
+returns are usually met, is measured rather than interpolated.
 ``benchmarks/summarize.py`` turns both kinds of file into the paper's table.
 
   python benchmarks/data_efficiency.py --robot hopper --tuples 1000 --seed 0
@@ -45,6 +49,9 @@ import zsl_jax  # noqa: F401  (installs the brax compat shim)
 from zsl_jax.jsonio import finite, write_json
 
 SIZES = (1_000, 10_000, 100_000)
+# The baseline's dense start: 50 PPO updates of 2,048 real steps, each one
+# evaluated (the long run's evaluations are 26,624 steps apart).
+EARLY_STEPS = 102_400
 # Sample-efficient real-env PPO (see the module docstring for why).
 BASELINE_PPO = dict(num_envs=16, batch_size=16, unroll_length=16,
                     num_minibatches=8, num_updates_per_batch=10,
@@ -229,19 +236,43 @@ def run_model_config(robot: str, task: str, tuples: int, seed: int,
   return rec
 
 
+def early_config(ppo, early_steps: int):
+  """``ppo`` cut to ``early_steps``, evaluated after every PPO update."""
+  per_update = ppo.steps_per_epoch()
+  updates = max(1, early_steps // per_update)
+  return ppo.replace(num_timesteps=updates * per_update, num_evals=updates + 1)
+
+
 def run_baseline(robot: str, task: str, seed: int, tiny: bool = False,
-                 real_steps: int | None = None) -> dict[str, Any]:
-  """PPO on the real MJX env; its learning curve in real steps."""
+                 real_steps: int | None = None,
+                 early_steps: int | None = None) -> dict[str, Any]:
+  """PPO on the real MJX env; its learning curve in real steps.
+
+  The long run evaluates every ``real_steps / 40`` steps (26,624 at 1M),
+  coarser than where model-trained policies' returns are met (session 7:
+  hopper's baseline scored 194 at its first evaluation). So a second, short
+  run of the same settings and seed, ``early_steps`` long, is evaluated
+  after every PPO update (2,048 real steps) and recorded as
+  ``early_curve``; ``summarize.py`` reads the curve from it up to its end
+  and from the long run beyond. Both runs' real steps are the baseline's;
+  neither is the model-trained run's.
+  """
   from zsl_jax import envs
   ppo = baseline_ppo_config(robot, seed, tiny, real_steps)
   env = envs.make(robot, task=task)
   rows, _, wall = train_until(env, ppo, None)
-  return {'kind': 'baseline', 'robot': robot, 'task': task, 'seed': int(seed),
-          'tiny': bool(tiny), 'wall_s': wall,
-          'real_steps': int(rows[-1]['step']) if rows else 0,
-          'eval_episodes': ppo.num_eval_envs,
-          'eval_episode_length': ppo.episode_length,
-          'curve': curve(rows), 'ppo_config': ppo.to_json()}
+  result = {'kind': 'baseline', 'robot': robot, 'task': task,
+            'seed': int(seed), 'tiny': bool(tiny), 'wall_s': wall,
+            'real_steps': int(rows[-1]['step']) if rows else 0,
+            'eval_episodes': ppo.num_eval_envs,
+            'eval_episode_length': ppo.episode_length,
+            'curve': curve(rows), 'ppo_config': ppo.to_json()}
+  if early_steps:
+    early = early_config(ppo, early_steps)
+    rows, _, wall = train_until(env, early, None)
+    result.update(early_curve=curve(rows), early_wall_s=wall,
+                  early_ppo_config=early.to_json())
+  return result
 
 
 def out_path(out_dir: str, kind: str, robot: str, task: str, seed: int,
@@ -266,6 +297,10 @@ def parse(argv=None) -> argparse.Namespace:
                  help='PPO on the real env: the learning curve')
   p.add_argument('--real-steps', type=int, default=None,
                  help='baseline length in real steps (default 1,000,000)')
+  p.add_argument('--early-steps', type=int, default=None,
+                 help='baseline: a second run this long, evaluated after '
+                 'every PPO update, for the curve\'s start (default 102,400; '
+                 '0: none; --tiny: none)')
   p.add_argument('--episodes', type=int, default=None,
                  help='MJX evaluation episodes of the model-trained policy')
   p.add_argument('--fit-epochs', type=int, default=None,
@@ -275,6 +310,8 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--force', action='store_true', help='redo an existing file')
   p.add_argument('--tiny', action='store_true', help='CPU smoke sizes')
   args = p.parse_args(argv)
+  if args.early_steps is None:
+    args.early_steps = 0 if args.tiny else EARLY_STEPS
   if args.tuples is None:
     args.tuples = TINY['tuples'] if args.tiny else SIZES[0]
   if not (args.tiny or args.baseline) and args.tuples not in SIZES:
@@ -308,7 +345,7 @@ def main(argv=None) -> dict[str, Any]:
   t0 = time.perf_counter()
   if args.baseline:
     result = run_baseline(args.robot, args.task, args.seed, args.tiny,
-                          args.real_steps)
+                          args.real_steps, args.early_steps)
   else:
     result = run_model_config(args.robot, args.task, args.tuples, args.seed,
                               args.tiny, args.episodes, args.fit_epochs)
@@ -326,6 +363,11 @@ def main(argv=None) -> dict[str, Any]:
     print(f'{"real steps":>12}{"MJX return":>12}')
     for s, r in zip(c['steps'], c['return']):
       print(f'{s:>12,}{r if r is not None else float("nan"):>12.4g}')
+    if 'early_curve' in result:
+      e = result['early_curve']
+      print(f'early run: {len(e["steps"])} evaluations to {e["steps"][-1]:,} '
+            f'real steps in {result["early_wall_s"]:.0f} s; best return '
+            f'{max(r for r in e["return"] if r is not None):.4g}')
   else:
     print(f'| robot | tuples | seed | real tuples | MJX return | random | '
           f'model predicted | collect s | fit s | PPO s |\n|---|---:|---:|'

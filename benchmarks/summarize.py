@@ -64,15 +64,30 @@ def load(paths: list[str]) -> tuple[list[dict], list[dict]]:
   return models, baselines
 
 
+def baseline_curve(b: dict) -> tuple[np.ndarray, np.ndarray]:
+  """(steps [K], returns [K]) of one baseline file, NaN where missing.
+
+  A file with an ``early_curve`` (a short run of the same settings,
+  evaluated after every update) gives its curve up to that run's end and
+  the long run's beyond.
+  """
+  def arrays(c):
+    return (np.asarray(c['steps'], float),
+            np.asarray([np.nan if v is None else v for v in c['return']], float))
+  s, r = arrays(b['curve'])
+  if b.get('early_curve'):
+    es, er = arrays(b['early_curve'])
+    later = s > es.max()
+    s, r = np.concatenate([es, s[later]]), np.concatenate([er, r[later]])
+  return s, r
+
+
 def mean_curve(baselines: list[dict]) -> tuple[np.ndarray, np.ndarray]:
   """(steps [K], mean return [K]) over seeds, on the first seed's steps."""
-  first = baselines[0]['curve']
-  steps = np.asarray(first['steps'], float)
+  steps, _ = baseline_curve(baselines[0])
   curves = []
   for b in baselines:
-    s = np.asarray(b['curve']['steps'], float)
-    r = np.asarray([np.nan if v is None else v for v in b['curve']['return']],
-                   float)
+    s, r = baseline_curve(b)
     ok = np.isfinite(r)
     # Seeds of other lengths: compare only where every curve has data.
     curves.append(np.where(steps <= s[ok].max(), np.interp(steps, s[ok], r[ok]),
@@ -185,9 +200,7 @@ def plot(models: list[dict], baselines: list[dict], path: str) -> str:
   for ax, robot in zip(axes[0], robots):
     for b in baselines:
       if b['robot'] == robot:
-        c = b['curve']
-        ax.plot(c['steps'], [np.nan if v is None else v for v in c['return']],
-                color='0.6', lw=1)
+        ax.plot(*baseline_curve(b), color='0.6', lw=1)
     bs = [b for b in baselines if b['robot'] == robot]
     if bs:
       s, r = mean_curve(bs)
@@ -198,7 +211,16 @@ def plot(models: list[dict], baselines: list[dict], path: str) -> str:
               if m['robot'] == robot and m['tuples'] == n]
       ax.axhline(np.mean(rets), color=f'C{i}', ls='--',
                  label=f'self-model, {n:,} tuples ({seeds(len(rets))})')
+      # Where the self-model's own real data ends, on the same axis.
+      used = np.mean([m['real_tuples'] for m in models
+                      if m['robot'] == robot and m['tuples'] == n])
+      ax.plot(used, np.mean(rets), 'o', color=f'C{i}')
     ax.set_title(robot)
+    # symlog: the start, where model-trained returns are met, and the
+    # 1,000,000-step end both stay readable.
+    ax.set_xscale('symlog', linthresh=1000)
+    ax.set_xlim(left=0)
+    ax.set_xticks([0, 1e3, 1e4, 1e5, 1e6])
     ax.set_xlabel('real env steps')
     ax.set_ylabel('MJX return')
     ax.legend(fontsize=7)

@@ -83,7 +83,8 @@ def test_data_efficiency_model_and_resume(mods, out_dir, capsys):
 
 def test_data_efficiency_baseline(mods, out_dir):
   result = mods['data_efficiency'].main(
-      ['--tiny', '--baseline', '--out-dir', str(out_dir)])
+      ['--tiny', '--baseline', '--out-dir', str(out_dir),
+       '--early-steps', '160'])
   path = out_dir / 'baseline_hopper_walk_s0.json'
   written = json.loads(path.read_text())
   c = written['curve']
@@ -91,6 +92,10 @@ def test_data_efficiency_baseline(mods, out_dir):
   assert len(c['steps']) == len(c['return']) >= 3 and c['steps'][0] == 0
   assert all(_finite(r) for r in c['return'])
   assert result['real_steps'] == written['real_steps']
+  # The short run: evaluated after each of its two 80-step updates.
+  e = written['early_curve']
+  assert e['steps'] == [0, 80, 160] and all(_finite(r) for r in e['return'])
+  assert written['early_ppo_config']['num_timesteps'] == 160
 
 
 def test_summarize_on_the_runs(mods, out_dir, tmp_path):
@@ -139,6 +144,26 @@ def test_summarize_known_answer(mods, tmp_path):
   assert ('| ant | 1,000 | 3 | 10 ± 4.1 (5 to 15) | 12.5 ± 7.4 (5 to 22.5) '
           '| 212.0 |') in res['table']
   assert '| ant | 10,000 | 1 (<3 seeds) | 99 | >3 | 21.5 |' in res['table']
+
+
+def test_summarize_reads_the_early_curve(mods, tmp_path):
+  s = mods['summarize']
+  base = {'kind': 'baseline', 'robot': 'hopper', 'task': 'walk', 'seed': 0,
+          'curve': {'steps': [0, 1000, 2000, 3000],
+                    'return': [0.0, 10.0, 5.0, 30.0]},
+          'early_curve': {'steps': [0, 250, 500], 'return': [0.0, 12.0, 16.0]}}
+  (tmp_path / 'b.json').write_text(json.dumps(base))
+  # Merged: 0, 250, 500 from the short run, then 1,000.. from the long one;
+  # running max [0, 12, 16, 16, 16, 30]: 15 is met 3/4 of the way to 500.
+  (tmp_path / 'm.json').write_text(json.dumps(_model('hopper', 1000, 0, 15.0,
+                                                     100)))
+  res = s.main([str(tmp_path), '--plot', str(tmp_path / 'p.png')])
+  (row,) = res['rows']
+  assert row['baseline_steps'] == pytest.approx(437.5)
+  assert row['factor'] == pytest.approx(4.375) and row['reached']
+  steps, rets = s.baseline_curve(base)
+  assert steps.tolist() == [0, 250, 500, 1000, 2000, 3000]
+  assert rets.tolist() == [0, 12, 16, 10, 5, 30]
 
 
 @pytest.mark.skipif(not os.environ.get('ZSL_SLOW_TESTS'),

@@ -24,7 +24,9 @@ same as the model-trained PPO, so the two optimise the same objective.
 The long run's 41 evaluations are 26,624 real steps apart; a second, short
 run of the same settings (``--early-steps``, 102,400 by default) is
 evaluated after every update, so the curve's start, where model-trained
-returns are usually met, is measured rather than interpolated.
+returns are usually met, is measured rather than interpolated. A baseline
+file written without it gets only the short run added when its command runs
+again.
 ``benchmarks/summarize.py`` turns both kinds of file into the paper's table.
 
   python benchmarks/data_efficiency.py --robot hopper --tuples 1000 --seed 0
@@ -268,11 +270,29 @@ def run_baseline(robot: str, task: str, seed: int, tiny: bool = False,
             'eval_episode_length': ppo.episode_length,
             'curve': curve(rows), 'ppo_config': ppo.to_json()}
   if early_steps:
-    early = early_config(ppo, early_steps)
-    rows, _, wall = train_until(env, early, None)
-    result.update(early_curve=curve(rows), early_wall_s=wall,
-                  early_ppo_config=early.to_json())
+    result.update(run_early(env, ppo, early_steps))
   return result
+
+
+def run_early(env, ppo, early_steps: int) -> dict[str, Any]:
+  """The baseline's short run: ``early_curve`` and its wall time."""
+  early = early_config(ppo, early_steps)
+  rows, _, wall = train_until(env, early, None)
+  return {'early_curve': curve(rows), 'early_wall_s': wall,
+          'early_ppo_config': early.to_json()}
+
+
+def add_early_curve(result: dict[str, Any], early_steps: int
+                    ) -> dict[str, Any]:
+  """A baseline file written before the early run, given only that run.
+
+  The long run's settings come from the file, so the two match.
+  """
+  from zsl_jax import envs
+  from zsl_jax.policy.config import PPOConfig
+  env = envs.make(result['robot'], task=result['task'])
+  return dict(result, **run_early(
+      env, PPOConfig.from_json(result['ppo_config']), early_steps))
 
 
 def out_path(out_dir: str, kind: str, robot: str, task: str, seed: int,
@@ -337,9 +357,17 @@ def main(argv=None) -> dict[str, Any]:
   path = out_path(args.out_dir, kind, args.robot, args.task, args.seed,
                   args.tuples)
   if os.path.exists(path) and not args.force:
-    print(f'{path} exists: skipped', file=sys.stderr)
     with open(path) as f:
       result = json.load(f)
+    if args.baseline and args.early_steps and 'early_curve' not in result:
+      # Written before the early run existed: add it, keep the long run.
+      print(f'{path} exists without the early curve: adding it',
+            file=sys.stderr)
+      result = add_early_curve(result, args.early_steps)
+      write_json(path, result)
+      result['path'] = path
+      return result
+    print(f'{path} exists: skipped', file=sys.stderr)
     result['skipped'] = True
     return result
   t0 = time.perf_counter()

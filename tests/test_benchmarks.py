@@ -81,10 +81,10 @@ def test_data_efficiency_model_and_resume(mods, out_dir, capsys):
   assert 'skipped' in capsys.readouterr().err
 
 
-def test_data_efficiency_baseline(mods, out_dir):
-  result = mods['data_efficiency'].main(
-      ['--tiny', '--baseline', '--out-dir', str(out_dir),
-       '--early-steps', '160'])
+def test_data_efficiency_baseline(mods, out_dir, capsys):
+  de = mods['data_efficiency']
+  argv = ['--tiny', '--baseline', '--out-dir', str(out_dir)]
+  result = de.main(argv)  # --tiny: no early run unless asked
   path = out_dir / 'baseline_hopper_walk_s0.json'
   written = json.loads(path.read_text())
   c = written['curve']
@@ -92,7 +92,15 @@ def test_data_efficiency_baseline(mods, out_dir):
   assert len(c['steps']) == len(c['return']) >= 3 and c['steps'][0] == 0
   assert all(_finite(r) for r in c['return'])
   assert result['real_steps'] == written['real_steps']
+  assert 'early_curve' not in written
+  capsys.readouterr()
+  # Again with the early run: only it runs; the long run's record stays.
+  de.main(argv + ['--early-steps', '160'])
+  assert 'adding it' in capsys.readouterr().err
+  again = json.loads(path.read_text())
+  assert again['curve'] == c and again['wall_s'] == written['wall_s']
   # The short run: evaluated after each of its two 80-step updates.
+  written = again
   e = written['early_curve']
   assert e['steps'] == [0, 80, 160] and all(_finite(r) for r in e['return'])
   assert written['early_ppo_config']['num_timesteps'] == 160

@@ -359,6 +359,14 @@ def main(argv=None) -> dict[str, Any]:
   if os.path.exists(path) and not args.force:
     with open(path) as f:
       result = json.load(f)
+    if bool(result.get('tiny')) != bool(args.tiny):
+      # A dry run's file would stand in for a real configuration (or the
+      # reverse) and the sweep would skip it.
+      kinds = ('full-size', '--tiny')
+      raise SystemExit(
+          f'{path} holds a {kinds[bool(result.get("tiny"))]} result and this '
+          f'is a {kinds[bool(args.tiny)]} command: use another --out-dir '
+          '(or --force to overwrite it)')
     if args.baseline and args.early_steps and 'early_curve' not in result:
       # Written before the early run existed: add it, keep the long run.
       print(f'{path} exists without the early curve: adding it',

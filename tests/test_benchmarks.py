@@ -99,6 +99,9 @@ def test_data_efficiency_baseline(mods, out_dir, capsys):
   assert 'adding it' in capsys.readouterr().err
   again = json.loads(path.read_text())
   assert again['curve'] == c and again['wall_s'] == written['wall_s']
+  # A full-size command refuses the tiny file rather than skip its own run.
+  with pytest.raises(SystemExit, match='holds a --tiny result'):
+    de.main(['--baseline', '--out-dir', str(out_dir)])
   # The short run: evaluated after each of its two 80-step updates.
   written = again
   e = written['early_curve']

@@ -207,14 +207,13 @@ def plot(models: list[dict], baselines: list[dict], path: str) -> str:
       ax.plot(s, r, color='k', lw=2, label=f'real-env PPO ({seeds(len(bs))})')
     for i, n in enumerate(sorted({m['tuples'] for m in models
                                   if m['robot'] == robot})):
-      rets = [m['mjx_return'] for m in models
-              if m['robot'] == robot and m['tuples'] == n]
-      ax.axhline(np.mean(rets), color=f'C{i}', ls='--',
-                 label=f'self-model, {n:,} tuples ({seeds(len(rets))})')
+      runs = [m for m in models if m['robot'] == robot and m['tuples'] == n]
+      ret = np.mean([m['mjx_return'] for m in runs])
+      ax.axhline(ret, color=f'C{i}', ls='--',
+                 label=f'self-model, {n:,} tuples ({seeds(len(runs))})')
       # Where the self-model's own real data ends, on the same axis.
-      used = np.mean([m['real_tuples'] for m in models
-                      if m['robot'] == robot and m['tuples'] == n])
-      ax.plot(used, np.mean(rets), 'o', color=f'C{i}')
+      ax.plot(np.mean([m['real_tuples'] for m in runs]), ret, 'o',
+              color=f'C{i}')
     ax.set_title(robot)
     # symlog: the start, where model-trained returns are met, and the
     # 1,000,000-step end both stay readable.

@@ -379,18 +379,25 @@ def main(argv=None) -> dict[str, Any]:
     result['skipped'] = True
     return result
   t0 = time.perf_counter()
+  from zsl_jax import data as data_lib
   if args.baseline:
+    # The long run is written before the early run starts: a call cut off
+    # during the early run keeps it, and the same command then adds only
+    # the early run (the branch above).
     result = run_baseline(args.robot, args.task, args.seed, args.tiny,
-                          args.real_steps, args.early_steps)
+                          args.real_steps, early_steps=0)
   else:
     result = run_model_config(args.robot, args.task, args.tuples, args.seed,
                               args.tiny, args.episodes, args.fit_epochs)
   result.update(total_s=time.perf_counter() - t0,
                 device=str(jax.devices()[0].device_kind),
-                backend=jax.default_backend())
-  from zsl_jax import data as data_lib
-  result['versions'] = data_lib.versions()
+                backend=jax.default_backend(),
+                versions=data_lib.versions())
   write_json(path, result)
+  if args.baseline and args.early_steps:
+    result = add_early_curve(result, args.early_steps)
+    result['total_s'] = time.perf_counter() - t0
+    write_json(path, result)
   result['path'] = path
   if args.baseline:
     c = result['curve']

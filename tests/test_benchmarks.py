@@ -81,10 +81,20 @@ def test_data_efficiency_model_and_resume(mods, out_dir, capsys):
   assert 'skipped' in capsys.readouterr().err
 
 
-def test_data_efficiency_baseline(mods, out_dir, capsys):
+def test_data_efficiency_baseline(mods, out_dir, capsys, monkeypatch):
   de = mods['data_efficiency']
   argv = ['--tiny', '--baseline', '--out-dir', str(out_dir)]
-  result = de.main(argv)  # --tiny: no early run unless asked
+  assert de.parse(argv).early_steps == 0  # --tiny: no early run unless asked
+  assert de.parse(argv[1:]).early_steps == de.EARLY_STEPS
+
+  def cut_off(*args, **kwargs):  # the call's time limit, in the early run
+    raise KeyboardInterrupt
+  with monkeypatch.context() as m:
+    m.setattr(de, 'add_early_curve', cut_off)
+    with pytest.raises(KeyboardInterrupt):
+      de.main(argv + ['--early-steps', '160'])
+  # The long run was written before the early run began.
+  result = json.loads((out_dir / 'baseline_hopper_walk_s0.json').read_text())
   path = out_dir / 'baseline_hopper_walk_s0.json'
   written = json.loads(path.read_text())
   c = written['curve']

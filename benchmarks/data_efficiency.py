@@ -278,8 +278,11 @@ def run_early(env, ppo, early_steps: int) -> dict[str, Any]:
   """The baseline's short run: ``early_curve`` and its wall time."""
   early = early_config(ppo, early_steps)
   rows, _, wall = train_until(env, early, None)
+  # The early run may come from another call (or machine) than the long one.
   return {'early_curve': curve(rows), 'early_wall_s': wall,
-          'early_ppo_config': early.to_json()}
+          'early_ppo_config': early.to_json(),
+          'early_device': str(jax.devices()[0].device_kind),
+          'early_backend': jax.default_backend()}
 
 
 def add_early_curve(result: dict[str, Any], early_steps: int

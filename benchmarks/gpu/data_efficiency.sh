@@ -7,7 +7,8 @@
 # DIR (skipped when it exists, so a cut-off sweep resumes where it stopped
 # when DIR is carried to the next call); summarize.py makes the table, the
 # plot and a JSON at the end. EXTRA: flags for every model run (e.g.
-# "--fit-epochs 40", zsl run's GPU cap).
+# "--fit-epochs 40", zsl run's GPU cap). BASELINES=0 leaves the baselines
+# out: their 16 envs are latency-bound and run on a CPU too (session 8).
 #   ROBOTS=hopper SEEDS="0 1 2" bash benchmarks/gpu/data_efficiency.sh   (TINY=1: CPU)
 DIR=${DIR:-$(dirname "$0")/../../runs/data_efficiency}
 mkdir -p "$DIR" && DIR=$(cd "$DIR" && pwd) || exit  # before common.sh's cd
@@ -19,7 +20,8 @@ X=(); [ "${TINY:-0}" = 1 ] && X=(--tiny) && SIZES=${TINY_SIZES:-2000}
 de() { timeout $(left) python3 $R/benchmarks/data_efficiency.py --out-dir $DIR "${X[@]}" "$@"; }
 for r in $ROBOTS; do
   for s in $SEEDS; do
-    de --robot $r --baseline --seed $s > $O/baseline_${r}_s$s.log 2>&1 &
+    [ "${BASELINES:-1}" = 1 ] &&
+      de --robot $r --baseline --seed $s > $O/baseline_${r}_s$s.log 2>&1 &
     for n in $SIZES; do
       de --robot $r --tuples $n --seed $s ${EXTRA:-} > $O/model_${r}_n${n}_s$s.log 2>&1 &
     done

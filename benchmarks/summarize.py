@@ -230,6 +230,22 @@ def plot(models: list[dict], baselines: list[dict], path: str) -> str:
   return path
 
 
+def provenance(baselines: list[dict]) -> str:
+  """One line per baseline file: where its long and early runs ran.
+
+  The curves are returns against real steps, so a CPU may run a baseline
+  (its 16 envs are latency-bound); the table says so rather than hide it.
+  """
+  lines = []
+  for b in sorted(baselines, key=lambda b: (b['robot'], b['task'], b['seed'])):
+    where = f'long run on {b.get("device", "?")}'
+    if b.get('early_curve'):
+      where += f', early run on {b.get("early_device", b.get("device", "?"))}'
+    lines.append(f'- baseline {b["robot"]}/{b["task"]} seed {b["seed"]}: '
+                 f'{where}')
+  return '\n'.join(lines)
+
+
 def main(argv=None) -> dict[str, Any]:
   p = argparse.ArgumentParser(description=__doc__,
                               formatter_class=argparse.RawTextHelpFormatter)
@@ -241,6 +257,8 @@ def main(argv=None) -> dict[str, Any]:
   models, baselines = load(args.paths)
   rows = factors(models, baselines)
   text, cells = table(rows)
+  if baselines:
+    text += '\n\n' + provenance(baselines)
   print(text)
   result = {'rows': rows, 'cells': cells, 'table': text,
             'num_models': len(models), 'num_baselines': len(baselines)}

@@ -127,7 +127,11 @@ def test_summarize_on_the_runs(mods, out_dir, tmp_path):
   (row,) = res['rows']
   assert _finite(row['factor']) and row['factor'] >= 0
   assert (tmp_path / 'p.png').stat().st_size > 1000
-  assert '| hopper | 2,000 |' in (tmp_path / 't.md').read_text()
+  text = (tmp_path / 't.md').read_text()
+  assert '| hopper | 2,000 |' in text
+  # Where each run of the baseline ran (the early one was added later).
+  assert ('- baseline hopper/walk seed 0: long run on cpu, early run on cpu'
+          in text)
 
 
 def _model(robot, tuples, seed, ret, real):

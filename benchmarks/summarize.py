@@ -230,11 +230,13 @@ def plot(models: list[dict], baselines: list[dict], path: str) -> str:
   return path
 
 
-def provenance(baselines: list[dict]) -> str:
-  """One line per baseline file: where its long and early runs ran.
+def provenance(models: list[dict], baselines: list[dict]) -> str:
+  """Where the runs ran: one line per baseline file (its long and early
+  runs) and one per robot, task and device of the model-trained runs.
 
-  The curves are returns against real steps, so a CPU may run a baseline
-  (its 16 envs are latency-bound); the table says so rather than hide it.
+  The factors are returns against real steps, so a CPU may run a
+  configuration (the baseline's 16 envs are latency-bound); the table says
+  so rather than hide it.
   """
   lines = []
   for b in sorted(baselines, key=lambda b: (b['robot'], b['task'], b['seed'])):
@@ -243,6 +245,13 @@ def provenance(baselines: list[dict]) -> str:
       where += f', early run on {b.get("early_device", b.get("device", "?"))}'
     lines.append(f'- baseline {b["robot"]}/{b["task"]} seed {b["seed"]}: '
                  f'{where}')
+  runs = defaultdict(list)
+  for m in models:
+    runs[m['robot'], m['task'], m.get('device', '?')].append(
+        (m['tuples'], m['seed']))
+  for (robot, task, device), configs in sorted(runs.items()):
+    listed = ', '.join(f'{n:,} tuples seed {s}' for n, s in sorted(configs))
+    lines.append(f'- model-trained {robot}/{task} on {device}: {listed}')
   return '\n'.join(lines)
 
 
@@ -257,8 +266,8 @@ def main(argv=None) -> dict[str, Any]:
   models, baselines = load(args.paths)
   rows = factors(models, baselines)
   text, cells = table(rows)
-  if baselines:
-    text += '\n\n' + provenance(baselines)
+  if models or baselines:
+    text += '\n\n' + provenance(models, baselines)
   print(text)
   result = {'rows': rows, 'cells': cells, 'table': text,
             'num_models': len(models), 'num_baselines': len(baselines)}

@@ -132,6 +132,7 @@ def test_summarize_on_the_runs(mods, out_dir, tmp_path):
   # Where each run of the baseline ran (the early one was added later).
   assert ('- baseline hopper/walk seed 0: long run on cpu, early run on cpu'
           in text)
+  assert '- model-trained hopper/walk on cpu: 2,000 tuples seed 0' in text
 
 
 def _model(robot, tuples, seed, ret, real):
@@ -169,6 +170,19 @@ def test_summarize_known_answer(mods, tmp_path):
   assert ('| ant | 1,000 | 3 | 10 ± 4.1 (5 to 15) | 12.5 ± 7.4 (5 to 22.5) '
           '| 212.0 |') in res['table']
   assert '| ant | 10,000 | 1 (<3 seeds) | 99 | >3 | 21.5 |' in res['table']
+
+
+def test_provenance_names_each_device(mods):
+  runs = [dict(_model('ant', 10000, 1, 0.0, 1), device='H100'),
+          dict(_model('ant', 1000, 2, 0.0, 1), device='cpu'),
+          dict(_model('ant', 1000, 0, 0.0, 1), device='H100')]
+  base = {'robot': 'ant', 'task': 'walk', 'seed': 3, 'device': 'cpu',
+          'curve': {}}  # no early run: none named
+  assert mods['summarize'].provenance(runs, [base]).splitlines() == [
+      '- baseline ant/walk seed 3: long run on cpu',
+      '- model-trained ant/walk on H100: 1,000 tuples seed 0, '
+      '10,000 tuples seed 1',
+      '- model-trained ant/walk on cpu: 1,000 tuples seed 2']
 
 
 def test_summarize_reads_the_early_curve(mods, tmp_path):

@@ -274,6 +274,12 @@ def run_baseline(robot: str, task: str, seed: int, tiny: bool = False,
   return result
 
 
+def where_run() -> dict[str, str]:
+  """``device`` (the first device's kind) and ``backend`` of this process."""
+  return {'device': str(jax.devices()[0].device_kind),
+          'backend': jax.default_backend()}
+
+
 def run_early(env, ppo, early_steps: int) -> dict[str, Any]:
   """The baseline's short run: ``early_curve`` and its wall time."""
   early = early_config(ppo, early_steps)
@@ -281,8 +287,7 @@ def run_early(env, ppo, early_steps: int) -> dict[str, Any]:
   # The early run may come from another call (or machine) than the long one.
   return {'early_curve': curve(rows), 'early_wall_s': wall,
           'early_ppo_config': early.to_json(),
-          'early_device': str(jax.devices()[0].device_kind),
-          'early_backend': jax.default_backend()}
+          **{f'early_{k}': v for k, v in where_run().items()}}
 
 
 def add_early_curve(result: dict[str, Any], early_steps: int
@@ -392,9 +397,7 @@ def main(argv=None) -> dict[str, Any]:
   else:
     result = run_model_config(args.robot, args.task, args.tuples, args.seed,
                               args.tiny, args.episodes, args.fit_epochs)
-  result.update(total_s=time.perf_counter() - t0,
-                device=str(jax.devices()[0].device_kind),
-                backend=jax.default_backend(),
+  result.update(total_s=time.perf_counter() - t0, **where_run(),
                 versions=data_lib.versions())
   write_json(path, result)
   if args.baseline and args.early_steps:

@@ -94,20 +94,21 @@ def test_data_efficiency_baseline(mods, out_dir, capsys, monkeypatch):
     with pytest.raises(KeyboardInterrupt):
       de.main(argv + ['--early-steps', '160'])
   # The long run was written before the early run began.
-  result = json.loads((out_dir / 'baseline_hopper_walk_s0.json').read_text())
   path = out_dir / 'baseline_hopper_walk_s0.json'
   written = json.loads(path.read_text())
   c = written['curve']
   assert written['kind'] == 'baseline' and written['real_steps'] >= 480
   assert len(c['steps']) == len(c['return']) >= 3 and c['steps'][0] == 0
   assert all(_finite(r) for r in c['return'])
-  assert result['real_steps'] == written['real_steps']
   assert 'early_curve' not in written
   capsys.readouterr()
   # Again with the early run: only it runs; the long run's record stays.
-  de.main(argv + ['--early-steps', '160'])
+  result = de.main(argv + ['--early-steps', '160'])
   assert 'adding it' in capsys.readouterr().err
   again = json.loads(path.read_text())
+  # What main returns is what it wrote.
+  assert result['real_steps'] == written['real_steps']
+  assert result['early_curve'] == again['early_curve']
   assert again['curve'] == c and again['wall_s'] == written['wall_s']
   # A full-size command refuses the tiny file rather than skip its own run.
   with pytest.raises(SystemExit, match='holds a --tiny result'):

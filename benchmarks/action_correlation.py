@@ -29,6 +29,7 @@ import jax.numpy as jnp
 import numpy as np
 
 import zsl_jax  # noqa: F401  (installs the brax compat shim)
+from zsl_jax.data import where_run
 from zsl_jax.jsonio import write_json
 
 # CPU smoke sizes: those of tests/test_data.py's collections (hopper, 4 envs,
@@ -102,7 +103,7 @@ def run(args) -> dict[str, Any]:
                       for h, v in res['mse'].items()),
             file=sys.stderr, flush=True)
   return {'robot': args.robot, 'tiny': bool(args.tiny),
-          'device': str(jax.devices()[0].device_kind),
+          **where_run(),
           'horizons': horizons, 'seq_len': n, 'model_config':
           model_cfg.to_dict(), 'fit_config': fit_cfg.to_dict(),
           'data': {k: v[3] for k, v in data.items()}, 'fits': fits,

@@ -48,6 +48,7 @@ from typing import Any, Callable
 import jax
 
 import zsl_jax  # noqa: F401  (installs the brax compat shim)
+from zsl_jax.data import where_run
 from zsl_jax.jsonio import finite, write_json
 
 SIZES = (1_000, 10_000, 100_000)
@@ -272,12 +273,6 @@ def run_baseline(robot: str, task: str, seed: int, tiny: bool = False,
   if early_steps:
     result.update(run_early(env, ppo, early_steps))
   return result
-
-
-def where_run() -> dict[str, str]:
-  """``device`` (the first device's kind) and ``backend`` of this process."""
-  return {'device': str(jax.devices()[0].device_kind),
-          'backend': jax.default_backend()}
 
 
 def run_early(env, ppo, early_steps: int) -> dict[str, Any]:

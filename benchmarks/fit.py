@@ -164,9 +164,8 @@ def main(argv=None) -> dict[str, Any]:
   if args.data:
     robots = [None]
   results = [bench_one(r, args) for r in robots]
-  dev = jax.devices()[0]
-  out = {'benchmark': 'selfmodel_fit', 'backend': jax.default_backend(),
-         'device': getattr(dev, 'device_kind', str(dev)),
+  from zsl_jax.data import where_run
+  out = {'benchmark': 'selfmodel_fit', **where_run(),
          'jax': jax.__version__, 'results': results}
   print(table(results))
   if args.out:

@@ -261,8 +261,7 @@ def main(argv=None) -> dict[str, Any]:
   from zsl_jax import data as data_lib
   result: dict[str, Any] = {
       'robot': args.robot, 'task': args.task, 'tiny': bool(args.tiny),
-      'device': str(jax.devices()[0].device_kind),
-      'backend': jax.default_backend(), 'versions': data_lib.versions()}
+      **data_lib.where_run(), 'versions': data_lib.versions()}
   if args.pipeline:
     result['pipeline'] = r = bench_pipeline(args)
     m, q = r['model_pipeline'], r['real_ppo']

@@ -106,8 +106,7 @@ def main(argv=None) -> dict:
                {int(b) for b in args.xml_batch_sizes.split(',') if b})
   from brax import envs as brax_envs
 
-  result = {'device': str(jax.devices()[0].device_kind),
-            'backend': jax.default_backend(), 'steps': args.steps,
+  result = {**data.where_run(), 'steps': args.steps,
             'versions': data.versions(), 'python': platform.python_version(),
             'rows': []}
 

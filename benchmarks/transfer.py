@@ -563,8 +563,7 @@ def main(argv=None) -> dict[str, Any]:
     result = run_transfer(args)
   from zsl_jax import data as data_lib
   result.update(total_s=time.perf_counter() - t0,
-                device=str(jax.devices()[0].device_kind),
-                backend=jax.default_backend(), versions=data_lib.versions())
+                **data_lib.where_run(), versions=data_lib.versions())
   write_json(path, result)
   result['path'] = path
   if result['kind'] == 'transfer':

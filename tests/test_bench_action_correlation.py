@@ -18,6 +18,7 @@ def test_action_correlation_tiny(tmp_path, capsys):
   out = tmp_path / 'ac.json'
   result = mod.main(['--tiny', '--out', str(out)])
   assert json.loads(out.read_text()) == json.loads(json.dumps(result))
+  assert result['device'] == 'cpu' and result['backend'] == 'cpu'
   # Every (fit on, evaluated on) pair, each with a finite error per horizon.
   pairs = [(c['fit_on'], c['eval_on']) for c in result['cells']]
   assert pairs == [('0', '0'), ('0', '0.9'), ('0.9', '0'), ('0.9', '0.9')]

@@ -45,6 +45,7 @@ def test_ppo_speed_tiny(mods, tmp_path):
   out = tmp_path / 'speed.json'
   result = mods['ppo_speed'].main(['--tiny', '--out', str(out)])
   assert json.loads(out.read_text()) == json.loads(json.dumps(result))
+  assert result['device'] == 'cpu' and result['backend'] == 'cpu'
   (row,) = result['rows']
   assert row['num_envs'] == 8 and 'stand-in' in row['model_desc']
   for name in ('real', 'model', 'zero'):
@@ -67,6 +68,7 @@ def test_data_efficiency_model_and_resume(mods, out_dir, capsys):
   assert path.exists() and result['path'] == str(path)
   written = json.loads(path.read_text())
   assert written['kind'] == 'model' and written['tuples'] == 2000
+  assert written['device'] == 'cpu' and written['backend'] == 'cpu'
   assert written['real_tuples'] == written['train_tuples'] + \
       written['val_tuples'] >= 2000
   assert _finite(written['mjx_return'], written['random_return'],

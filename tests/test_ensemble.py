@@ -533,6 +533,7 @@ def test_transfer_benchmark_tiny(tmp_path):
   assert written == json.loads(json.dumps({k: v for k, v in result.items()
                                            if k != 'path'}))
   assert written['kind'] == 'transfer' and written['members'] == 3
+  assert written['device'] == 'cpu' and written['backend'] == 'cpu'
   assert written['ppo_config']['episode_length'] == 15
   opts = written['model_env_options']
   assert opts['member'] == 'episode' and opts['disagreement_penalty'] == 0.5

@@ -486,6 +486,12 @@ def test_cli_bad_inputs(trained, capsys):
   assert 'unknown task' in capsys.readouterr().err
   rc = cli.main(['train', '--model', '/nonexistent/model', '--task', 'walk'])
   assert rc == 2
+  # Disagreement options need an ensemble; the single-model ones do not.
+  rc = cli.main(['run', '--robot', ROBOT, '--tiny', '--out', '/nonexistent/r',
+                 '--disagreement-penalty', '1.0', '--fall-margin', '0.1,0.3'])
+  err = capsys.readouterr().err
+  assert rc == 2 and 'disagreement_penalty need an ensemble' in err
+  assert 'fall_margin' not in err
 
 
 def test_cli_train_then_eval(model, tmp_path, capsys):

@@ -355,6 +355,7 @@ def test_benchmark_smoke(tmp_path, extra):
                        '--out', str(out)] + extra)
   written = json.loads(out.read_text())
   assert written == json.loads(json.dumps(result))
+  assert written['device'] == 'cpu' and written['backend'] == 'cpu'
   (r,) = written['results']
   assert r['robot'] == 'hopper' and r['epochs'] == 2
   assert r['windows_per_s'] > 0 and r['time_to_plateau_s'] > 0

@@ -18,6 +18,7 @@ def test_throughput_tiny(tmp_path):
                   '--out', str(out)])
   (row,) = json.loads(out.read_text())['rows']
   assert row == res['rows'][0]
+  assert res['device'] == 'cpu' and res['backend'] == 'cpu'
   assert row['robot'] == 'hopper' and row['batch'] == 2
   # Our default (fast Newton) and the XML's solver, both timed.
   assert row['ours_sps'] > 0 and row['xml_sps'] > 0

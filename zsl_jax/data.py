@@ -305,6 +305,14 @@ def versions() -> dict[str, str]:
   return out
 
 
+def where_run() -> dict[str, str]:
+  """Where this process computes: ``device`` (the first device's kind, e.g.
+  ``'NVIDIA H100 80GB HBM3'`` or ``'cpu'``) and ``backend`` (``'gpu'``,
+  ``'cpu'``). Every benchmark records it beside its figures."""
+  return {'device': str(jax.devices()[0].device_kind),
+          'backend': jax.default_backend()}
+
+
 def make_collect_fn(env, num_envs: int, block: int, reset_every: int,
                     action_correlation: float | Sequence[float] = 0.0):
   """Builds a jitted function that advances ``num_envs`` envs ``block`` steps.

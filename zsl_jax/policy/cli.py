@@ -42,11 +42,10 @@ def _tasks(text: str) -> list[str]:
 
 # ModelEnv options with a flag of the same name; None defaults mean "not
 # given", so the env's own defaults stand.
-_MODEL_ENV_OPTIONS = ('member', 'disagreement_penalty',
-                      'disagreement_threshold', 'halt_penalty',
-                      'dataset_starts', 'fall_margin')
-# The options a single model can take (the others act on disagreement).
-_SINGLE_MODEL_OPTIONS = {'dataset_starts', 'fall_margin'}
+# The first four act on the members' disagreement, so they need K >= 2.
+_ENSEMBLE_OPTIONS = ('member', 'disagreement_penalty',
+                     'disagreement_threshold', 'halt_penalty')
+_MODEL_ENV_OPTIONS = _ENSEMBLE_OPTIONS + ('dataset_starts', 'fall_margin')
 
 
 def fall_margin(text: str) -> tuple[float, float]:
@@ -302,7 +301,7 @@ def run_pipeline(args) -> int:
 
   env_options = model_env_options(args)
   if env_options and args.members < 2:
-    keys = set(env_options) - _SINGLE_MODEL_OPTIONS
+    keys = set(env_options) & set(_ENSEMBLE_OPTIONS)
     if keys:
       raise ValueError(f'{", ".join(sorted(keys))} need an ensemble: pass '
                        '--members K (K >= 2)')

@@ -7,7 +7,11 @@ train PPO inside the self-model only (``ppo_config(robot)``: 1,000,000 model
 steps), and roll the policy out on the real MJX robot. The MJX return and
 every real tuple used go to ``OUT_DIR/model_{robot}_{task}_n{tuples}_s{seed}
 .json``; a command whose file exists does nothing, so a sweep resumes where
-it stopped.
+it stopped. Until then the run keeps its data and the fit's checkpoints in
+``OUT_DIR/work/<that file's name>/`` (``--work-dir``), so a command cut off
+mid-fit resumes its fit from the last epoch when run again (a GRU-256 fit
+takes minutes on a GPU, an hour or more on a CPU); the fit's epochs and the
+PPO evaluations are printed to stderr as they go.
 
 **Baseline** (``--baseline``): PPO on the real MJX env, recording the
 learning curve (deterministic MJX return of ``num_eval_envs`` episodes
@@ -100,12 +104,24 @@ def pick_seq_len(train, val, longest: int) -> int:
   raise ValueError('the data holds no 5-step window inside one episode')
 
 
+def fit_progress(epoch: int, metrics: dict[str, Any]) -> None:
+  """One stderr line per fit epoch, so a long fit shows where it is."""
+  keys = ('train_loss', 'val_seq', 'seconds')  # val_seq: the monitor
+  print(f'fit epoch {epoch}: ' + ', '.join(
+      f'{k} {metrics[k]:.4g}' for k in keys if isinstance(
+          metrics.get(k), (int, float))), file=sys.stderr, flush=True)
+
+
 def fit_model(robot: str, tuples: int, seed: int, tiny: bool,
-              fit_epochs: int | None = None) -> tuple[Any, dict[str, Any]]:
+              fit_epochs: int | None = None, work_dir: str | None = None
+              ) -> tuple[Any, dict[str, Any]]:
   """Collects random data and fits a self-model.
 
   ``fit_epochs`` caps the fit's epochs (``FitConfig.max_epochs``, 200 by
   default with early stopping): ``zsl run``'s ``--fit-epochs``.
+  ``work_dir`` keeps the dataset (``data.npz``) and the fit's checkpoints
+  (``selfmodel/``): the same call again reloads the data and resumes the
+  fit where it stopped (a CPU fit of GRU-256 takes an hour or more).
 
   Returns:
     (the SelfModel, a JSON record: tuple counts, seconds, fit summary).
@@ -117,10 +133,20 @@ def fit_model(robot: str, tuples: int, seed: int, tiny: bool,
     steps = tuples // TINY['rows']
   else:
     train_rows, val_rows, steps = data_layout(tuples)
+  data_path = work_dir and os.path.join(work_dir, 'data.npz')
   t0 = time.perf_counter()
-  ds = data_lib.collect(robot, (train_rows + val_rows) * steps,
-                        num_envs=train_rows + val_rows, seed=seed)
-  collect_s = time.perf_counter() - t0
+  if data_path and os.path.exists(data_path):
+    # Reloaded: the collect's cost is the first call's, kept in the file.
+    ds = data_lib.load(data_path, robot=robot)
+    collect_s = float(ds.meta['collect_wall_s'])
+  else:
+    ds = data_lib.collect(robot, (train_rows + val_rows) * steps,
+                          num_envs=train_rows + val_rows, seed=seed)
+    collect_s = time.perf_counter() - t0  # with the env's build and compile
+    if data_path:
+      os.makedirs(work_dir, exist_ok=True)
+      dataclasses.replace(ds, meta=dict(ds.meta, collect_wall_s=collect_s)
+                          ).save(data_path)
   train, val = ds.split(num_val_envs=val_rows, seed=seed)
   if tiny:
     model_cfg = SelfModelConfig(hidden_size=TINY['hidden'],
@@ -134,7 +160,10 @@ def fit_model(robot: str, tuples: int, seed: int, tiny: bool,
   fit_cfg = dataclasses.replace(
       fit_cfg, seq_len=pick_seq_len(train, val, fit_cfg.seq_len))
   t0 = time.perf_counter()
-  model, hist = fit(train, val, model_cfg, fit_cfg)
+  model, hist = fit(train, val, model_cfg, fit_cfg, out_dir=work_dir and
+                    os.path.join(work_dir, 'selfmodel'),
+                    progress_fn=fit_progress)
+  # A resumed fit's seconds are this process's part only.
   fit_s = time.perf_counter() - t0
   record = {
       'train_tuples': int(train.num_tuples), 'val_tuples': int(val.num_tuples),
@@ -144,6 +173,7 @@ def fit_model(robot: str, tuples: int, seed: int, tiny: bool,
       'collect_s': collect_s, 'fit_s': fit_s,
       'fit_epochs': len(hist['seconds']), 'best_epoch': hist['best_epoch'],
       'best_val': finite(hist['best_val']), 'stop_reason': hist['stop_reason'],
+      'fit_resumed_from': hist.get('resumed_from'),
       'model_config': model.config.to_dict(), 'fit_config': fit_cfg.to_dict()}
   return model, record
 
@@ -206,18 +236,30 @@ def train_until(env, config, target: float | None,
   return rows, reached, time.perf_counter() - t0
 
 
+def ppo_progress(step: int, row: dict[str, Any]) -> None:
+  """One stderr line per PPO evaluation (in the model)."""
+  ret = row.get('eval/episode_reward')
+  print(f'PPO in the model, step {int(step):,}: return '
+        f'{ret if ret is not None else float("nan"):.4g}', file=sys.stderr,
+        flush=True)
+
+
 def run_model_config(robot: str, task: str, tuples: int, seed: int,
                      tiny: bool = False, episodes: int | None = None,
-                     fit_epochs: int | None = None) -> dict[str, Any]:
-  """collect -> fit -> PPO in the model -> MJX return; a JSON record."""
+                     fit_epochs: int | None = None,
+                     work_dir: str | None = None) -> dict[str, Any]:
+  """collect -> fit -> PPO in the model -> MJX return; a JSON record.
+
+  ``work_dir``: see :func:`fit_model` (a cut-off run resumes its fit).
+  """
   from zsl_jax.policy.evaluate import evaluate, json_summary
   from zsl_jax.policy.model_env import ModelEnv
   from zsl_jax.policy.train import train_policy
-  model, rec = fit_model(robot, tuples, seed, tiny, fit_epochs)
+  model, rec = fit_model(robot, tuples, seed, tiny, fit_epochs, work_dir)
   ppo = model_ppo_config(robot, seed, tiny)
   env = ModelEnv(model, robot, task)
   t0 = time.perf_counter()
-  artifact, hist = train_policy(env, ppo)
+  artifact, hist = train_policy(env, ppo, progress_fn=ppo_progress)
   ppo_s = time.perf_counter() - t0
   episodes = episodes or (TINY['episodes'] if tiny else ppo.num_eval_envs)
   length = TINY['episode_length'] if tiny else ppo.episode_length
@@ -330,6 +372,11 @@ def parse(argv=None) -> argparse.Namespace:
                  help='cap the self-model fit at this many epochs (default: '
                  'FitConfig.max_epochs with early stopping)')
   p.add_argument('--out-dir', default='runs/data_efficiency')
+  p.add_argument('--work-dir', default=None,
+                 help='model runs: where the data and the fit\'s checkpoints '
+                 'are kept, so the same command resumes a cut-off fit '
+                 '(default: OUT_DIR/work/<the result file\'s name>; removed '
+                 'once the result is written)')
   p.add_argument('--force', action='store_true', help='redo an existing file')
   p.add_argument('--tiny', action='store_true', help='CPU smoke sizes')
   args = p.parse_args(argv)
@@ -390,11 +437,23 @@ def main(argv=None) -> dict[str, Any]:
     result = run_baseline(args.robot, args.task, args.seed, args.tiny,
                           args.real_steps, early_steps=0)
   else:
+    work = args.work_dir or os.path.join(
+        args.out_dir, 'work', os.path.basename(path)[:-len('.json')])
     result = run_model_config(args.robot, args.task, args.tuples, args.seed,
-                              args.tiny, args.episodes, args.fit_epochs)
+                              args.tiny, args.episodes, args.fit_epochs,
+                              work_dir=work)
   result.update(total_s=time.perf_counter() - t0, **where_run(),
                 versions=data_lib.versions())
   write_json(path, result)
+  if not args.baseline and not args.work_dir:
+    # The result is written: its scratch data and checkpoints go (a
+    # --work-dir the user named is theirs to keep).
+    import shutil
+    shutil.rmtree(work, ignore_errors=True)
+    try:
+      os.rmdir(os.path.dirname(work))
+    except OSError:
+      pass  # other runs' work is still there
   if args.baseline and args.early_steps:
     result = add_early_curve(result, args.early_steps)
     result['total_s'] = time.perf_counter() - t0

@@ -75,12 +75,29 @@ def test_data_efficiency_model_and_resume(mods, out_dir, capsys):
                  written['model_predicted_return'], written['fit_s'])
   assert written['model_steps'] > 0
   assert written['fit_epochs'] == written['fit_config']['max_epochs'] == 1
-  capsys.readouterr()
+  # Progress on stderr while it runs; its scratch work is gone once written.
+  err = capsys.readouterr().err
+  assert 'fit epoch 0: train_loss' in err and 'PPO in the model, step' in err
+  assert not (out_dir / 'work').exists()
   # The same configuration again: the existing file is kept.
   mtime = path.stat().st_mtime_ns
   again = de.main(argv)
   assert again['skipped'] and path.stat().st_mtime_ns == mtime
   assert 'skipped' in capsys.readouterr().err
+
+
+def test_data_efficiency_fit_resumes(mods, tmp_path):
+  # A cut-off model run: the same call reloads its data and resumes its fit.
+  de = mods['data_efficiency']
+  work = tmp_path / 'work'
+  _, first = de.fit_model('hopper', 2000, 0, True, fit_epochs=1,
+                          work_dir=str(work))
+  assert (work / 'data.npz').exists() and first['fit_resumed_from'] is None
+  _, again = de.fit_model('hopper', 2000, 0, True, fit_epochs=2,
+                          work_dir=str(work))
+  assert again['fit_resumed_from'] == 1 and again['fit_epochs'] == 2
+  assert again['collect_s'] == first['collect_s']  # loaded, not collected
+  assert again['real_tuples'] == first['real_tuples']
 
 
 def test_data_efficiency_baseline(mods, out_dir, capsys, monkeypatch):

@@ -106,10 +106,8 @@ def pick_seq_len(train, val, longest: int) -> int:
 
 def fit_progress(epoch: int, metrics: dict[str, Any]) -> None:
   """One stderr line per fit epoch, so a long fit shows where it is."""
-  keys = ('train_loss', 'val_seq', 'seconds')  # val_seq: the monitor
-  print(f'fit epoch {epoch}: ' + ', '.join(
-      f'{k} {metrics[k]:.4g}' for k in keys if isinstance(
-          metrics.get(k), (int, float))), file=sys.stderr, flush=True)
+  from zsl_jax.selfmodel import epoch_line
+  print('fit ' + epoch_line(epoch, metrics), file=sys.stderr, flush=True)
 
 
 def fit_model(robot: str, tuples: int, seed: int, tiny: bool,

@@ -68,7 +68,7 @@ def parse(argv=None) -> argparse.Namespace:
 
 def bench_one(robot: str | None, args) -> dict[str, Any]:
   from zsl_jax import data as data_lib
-  from zsl_jax.selfmodel import fit
+  from zsl_jax.selfmodel import epoch_line, fit
   t0 = time.perf_counter()
   if args.data:
     ds = data_lib.load(args.data)
@@ -88,13 +88,7 @@ def bench_one(robot: str | None, args) -> dict[str, Any]:
   t0 = time.perf_counter()
 
   def log(epoch, m):
-    # An ensemble's metrics are per-member lists: the line shows their mean.
-    v = {k: float(np.mean(m[k])) for k in (
-        'train_loss', 'train_seq', 'val_seq', 'val_single')}
-    print(f'epoch {epoch}: loss {v["train_loss"]:.4g} train_seq '
-          f'{v["train_seq"]:.4g} val_seq {v["val_seq"]:.4g} val_single '
-          f'{v["val_single"]:.4g} ({m["seconds"]:.2f} s, '
-          f'{m["windows_per_s"]:.0f} windows/s)', flush=True)
+    print(epoch_line(epoch, m), flush=True)
 
   if args.members > 1 or args.bootstrap:
     from zsl_jax.selfmodel.ensemble import fit_ensemble

@@ -397,3 +397,15 @@ def test_cosine_schedule_ends_at_final_fraction(weight_decay):
   assert all(a >= b - 1e-9 for a, b in zip(sizes, sizes[1:]))
   with pytest.raises(ValueError, match='lr_schedule'):
     FitConfig(lr_schedule='linear')
+
+
+def test_epoch_line_one_model_and_members():
+  from zsl_jax.selfmodel import epoch_line
+  m = dict(train_loss=0.5, train_seq=0.25, val_seq=0.125, val_single=0.0625,
+           seconds=2.0, windows_per_s=1234.4)
+  assert epoch_line(3, m) == ('epoch 3: loss 0.5 train_seq 0.25 val_seq '
+                              '0.125 val_single 0.0625 (2.00 s, 1234 '
+                              'windows/s)')
+  # An ensemble's per-member lists: their mean.
+  k = dict(m, val_seq=[0.1, 0.3], train_loss=[1.0, 2.0])
+  assert 'loss 1.5 ' in epoch_line(0, k) and 'val_seq 0.2 ' in epoch_line(0, k)

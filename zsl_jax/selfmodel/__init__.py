@@ -18,7 +18,7 @@ in for the robot (``zsl_jax.policy`` trains inside it)::
 
 from zsl_jax.selfmodel.model import SelfModel, SelfModelConfig
 from zsl_jax.selfmodel.normalizer import Normalizer
-from zsl_jax.selfmodel.training import FitConfig, fit
+from zsl_jax.selfmodel.training import FitConfig, epoch_line, fit
 from zsl_jax.selfmodel.evaluation import evaluate
 from zsl_jax.selfmodel.ensemble import (EnsembleModel, disagreement,
                                         disagreement_stats, fit_ensemble,
@@ -26,4 +26,4 @@ from zsl_jax.selfmodel.ensemble import (EnsembleModel, disagreement,
 
 __all__ = ['EnsembleModel', 'FitConfig', 'Normalizer', 'SelfModel',
            'SelfModelConfig', 'disagreement', 'disagreement_stats',
-           'evaluate', 'fit', 'fit_ensemble', 'load']
+           'epoch_line', 'evaluate', 'fit', 'fit_ensemble', 'load']

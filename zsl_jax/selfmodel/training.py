@@ -388,6 +388,25 @@ def end_epoch(mngr, epoch: int, tree: dict[str, Any], record: dict[str, Any],
     progress_fn(epoch - 1, metrics)
 
 
+def epoch_line(epoch: int, metrics: dict[str, Any]) -> str:
+  """One line of text for a fit epoch's metrics (a ``progress_fn``'s).
+
+  For scripts that print a line per epoch (``benchmarks/fit.py --verbose``,
+  ``data_efficiency.py``'s stderr); an ensemble's per-member metrics show as
+  their mean.
+
+  Args:
+    epoch: the 0-based index of the epoch just run.
+    metrics: what :func:`fit` or ``fit_ensemble`` passes to ``progress_fn``.
+  """
+  v = {k: float(np.mean(metrics[k])) for k in (
+      'train_loss', 'train_seq', 'val_seq', 'val_single')}
+  return (f'epoch {epoch}: loss {v["train_loss"]:.4g} train_seq '
+          f'{v["train_seq"]:.4g} val_seq {v["val_seq"]:.4g} val_single '
+          f'{v["val_single"]:.4g} ({metrics["seconds"]:.2f} s, '
+          f'{metrics["windows_per_s"]:.0f} windows/s)')
+
+
 @dataclasses.dataclass(frozen=True)
 class Members:
   """The bookkeeping that differs between one fit and K members fitted at

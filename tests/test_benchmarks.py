@@ -14,6 +14,7 @@ import math
 import os
 import pathlib
 
+import numpy as np
 import pytest
 
 BENCH = pathlib.Path(__file__).resolve().parents[1] / 'benchmarks'
@@ -58,6 +59,20 @@ def test_ppo_speed_tiny(mods, tmp_path):
     assert _finite(row[k]) and row[k] > 0
 
 
+def test_train_policy_on_real_mjx_env_same_settings(mods):
+  # train_policy on the real MJX env, with the settings ppo_speed's real leg
+  # and the data-efficiency baseline use (so its programs come from the
+  # cache those filled; this file runs in one process, in this order).
+  from zsl_jax import envs
+  from zsl_jax.policy.train import train_policy
+  config = mods['data_efficiency'].baseline_ppo_config('hopper', 0, True, None)
+  artifact, history = train_policy(envs.make('hopper', 'walk'), config)
+  assert artifact.meta['trained_in'] == 'mjx'
+  assert artifact.meta['num_timesteps'] == config.num_timesteps
+  assert [h['step'] for h in history][0] == 0 and len(history) == 3
+  assert all(np.isfinite(h['eval/episode_reward']) for h in history)
+
+
 def test_data_efficiency_model_and_resume(mods, out_dir, capsys):
   de = mods['data_efficiency']
   # --fit-epochs caps the fit (the tiny preset's own cap is 2 epochs).
@@ -77,7 +92,7 @@ def test_data_efficiency_model_and_resume(mods, out_dir, capsys):
   assert written['fit_epochs'] == written['fit_config']['max_epochs'] == 1
   # Progress on stderr while it runs; its scratch work is gone once written.
   err = capsys.readouterr().err
-  assert 'fit epoch 0: train_loss' in err and 'PPO in the model, step' in err
+  assert 'fit epoch 0: loss ' in err and 'val_seq' in err and 'PPO in the model, step' in err
   assert not (out_dir / 'work').exists()
   # The same configuration again: the existing file is kept.
   mtime = path.stat().st_mtime_ns

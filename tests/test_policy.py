@@ -448,15 +448,6 @@ def test_resume(trained, model):
     train_policy(env, cfg_lib.tiny(), resume=True)
 
 
-def test_ppo_on_real_mjx_env_same_settings():
-  env = envs.make('hopper', 'walk')
-  config = cfg_lib.tiny(episode_length=10, num_timesteps=80, num_evals=1,
-                        num_eval_envs=2)
-  artifact, history = train_policy(env, config)
-  assert artifact.meta['trained_in'] == 'mjx'
-  assert np.isfinite(history[-1]['eval/episode_reward'])
-
-
 # -- the compat shim -------------------------------------------------------------
 def test_compat_device_put_replicated():
   devices = jax.local_devices()
@@ -467,6 +458,13 @@ def test_compat_device_put_replicated():
   assert out['b'][1].shape == (n,)
   assert out['a'].sharding.device_set == set(devices)
   np.testing.assert_allclose(out['a'][0], tree['a'])
+  # The sharding a pmap over brax's axis gives its outputs: a jitted
+  # consumer of both (brax's evaluator) then compiles once, not twice.
+  y = jax.pmap(lambda v: 2 * v, axis_name='i')(out['a'])
+  assert out['a'].sharding == y.sharding
+  f = jax.jit(lambda v: v + 1)
+  f(out['a'][0]), f(y[0])
+  assert f._cache_size() == 1
   # Installed on import where jax lacks it (brax PPO's tests above use it).
   assert hasattr(jax, 'device_put_replicated')
   with pytest.raises(ValueError):

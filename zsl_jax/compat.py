@@ -19,6 +19,13 @@ import jax.numpy as jnp
 import numpy as np
 from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
+# The mesh axis of the replicated arrays: the name brax's trainers give
+# their pmap axis, so that a replicated input and a pmap output carry one
+# sharding. Under another name each jitted consumer of both (brax's
+# evaluator, the training epoch) compiles twice: 15 s more per real-MJX PPO
+# run on a CPU.
+PMAP_AXIS = 'i'
+
 
 def device_put_replicated(x: Any, devices: Sequence[jax.Device]) -> Any:
   """Replicates every leaf of ``x`` onto ``devices`` along a new axis 0.
@@ -34,8 +41,8 @@ def device_put_replicated(x: Any, devices: Sequence[jax.Device]) -> Any:
   devices = list(devices)
   if not devices:
     raise ValueError('device_put_replicated needs at least one device')
-  sharding = NamedSharding(Mesh(np.array(devices), ('devices',)),
-                           PartitionSpec('devices'))
+  sharding = NamedSharding(Mesh(np.array(devices), (PMAP_AXIS,)),
+                           PartitionSpec(PMAP_AXIS))
 
   def put(leaf):
     leaf = jnp.asarray(leaf)

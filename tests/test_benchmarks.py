@@ -92,7 +92,8 @@ def test_data_efficiency_model_and_resume(mods, out_dir, capsys):
   assert written['fit_epochs'] == written['fit_config']['max_epochs'] == 1
   # Progress on stderr while it runs; its scratch work is gone once written.
   err = capsys.readouterr().err
-  assert 'fit epoch 0: loss ' in err and 'val_seq' in err and 'PPO in the model, step' in err
+  assert 'fit epoch 0: loss ' in err and 'val_seq' in err
+  assert 'PPO in the model, step' in err
   assert not (out_dir / 'work').exists()
   # The same configuration again: the existing file is kept.
   mtime = path.stat().st_mtime_ns

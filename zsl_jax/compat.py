@@ -21,9 +21,9 @@ from jax.sharding import Mesh, NamedSharding, PartitionSpec
 
 # The mesh axis of the replicated arrays: the name brax's trainers give
 # their pmap axis, so that a replicated input and a pmap output carry one
-# sharding. Under another name each jitted consumer of both (brax's
-# evaluator, the training epoch) compiles twice: 15 s more per real-MJX PPO
-# run on a CPU.
+# sharding. Under another name a jitted consumer of both compiles once more:
+# brax's evaluator compiled a third program, 17 s more per real-MJX PPO run
+# on a CPU (ppo_speed.py --tiny --envs real: 133 s, 109 s with 'i').
 PMAP_AXIS = 'i'
 
 

@@ -58,14 +58,29 @@ def dataset():
       terminated=dones.copy(), meta=meta)
 
 
+EVALUATORS = []  # brax's evaluator of the `trained` fixture's run
+
+
 @pytest.fixture(scope='session')
 def trained(model, tmp_path_factory):
   out = str(tmp_path_factory.mktemp('ppo_walk'))
   env = ModelEnv(model, ROBOT, 'walk')
   calls = []
-  artifact, history = train_policy(
-      env, cfg_lib.tiny(), progress_fn=lambda s, m: calls.append((s, m)),
-      progress=True, out_dir=out)
+  # Keeps brax's evaluator for test_evaluator_compiles_once.
+  from brax.training import acting
+  init = acting.Evaluator.__init__
+
+  def spy(self, *args, **kwargs):
+    EVALUATORS.append(self)
+    init(self, *args, **kwargs)
+
+  acting.Evaluator.__init__ = spy
+  try:
+    artifact, history = train_policy(
+        env, cfg_lib.tiny(), progress_fn=lambda s, m: calls.append((s, m)),
+        progress=True, out_dir=out)
+  finally:
+    acting.Evaluator.__init__ = init
   return artifact, history, calls, out
 
 
@@ -469,6 +484,16 @@ def test_compat_device_put_replicated():
   assert hasattr(jax, 'device_put_replicated')
   with pytest.raises(ValueError):
     compat.device_put_replicated(tree, [])
+
+
+def test_evaluator_compiles_once(trained):
+  # brax's evaluation rollout, run at steps 0 and at the end, compiles once:
+  # without compat.install_steady_evaluator its first call's inputs (a
+  # donated state on one device, a weakly typed normaliser constant) gave
+  # it a second program.
+  assert len(EVALUATORS) == 1 and len(trained[1]) == 2
+  assert EVALUATORS[0]._generate_eval_unroll._cache_size() == 1
+  assert compat.install_steady_evaluator() is False  # installed, once
 
 
 def test_cli_bad_inputs(trained, capsys):

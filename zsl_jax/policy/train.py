@@ -207,6 +207,7 @@ def train_policy(env, config: PPOConfig, progress_fn: Callable[[int, dict],
   import zsl_jax.compat  # noqa: F401  (installs device_put_replicated)
   from brax.training.agents.ppo import train as ppo_train
   zsl_jax.compat.install()
+  zsl_jax.compat.install_steady_evaluator()
   config.validate()
   episode_length = config.episode_length or env.episode_length
   kwargs = network_kwargs(config)

@@ -11,7 +11,7 @@ it stopped. Until then the run keeps its data and the fit's checkpoints in
 ``OUT_DIR/work/<that file's name>/`` (``--work-dir``), so a command cut off
 mid-fit resumes its fit from the last epoch when run again (a GRU-256 fit
 takes minutes on a GPU, an hour or more on a CPU); the fit's epochs and the
-PPO evaluations are printed to stderr as they go.
+PPO evaluations (of the baseline's runs too) are printed to stderr as they go.
 
 **Baseline** (``--baseline``): PPO on the real MJX env, recording the
 learning curve (deterministic MJX return of ``num_eval_envs`` episodes
@@ -207,9 +207,12 @@ class ReachedTarget(Exception):
 
 
 def train_until(env, config, target: float | None,
-                on_row: Callable[[dict], None] | None = None
+                progress_fn: Callable[[int, dict], None] | None = None
                 ) -> tuple[list[dict[str, float]], bool, float]:
   """PPO in ``env``, stopped at the first evaluation whose return >= target.
+
+  Args:
+    progress_fn: also called ``(step, row)`` at every evaluation.
 
   Returns:
     (history rows, whether the target was reached, wall seconds).
@@ -219,8 +222,8 @@ def train_until(env, config, target: float | None,
 
   def progress(step, row):
     rows.append(row)
-    if on_row is not None:
-      on_row(row)
+    if progress_fn is not None:
+      progress_fn(step, row)
     ret = row.get('eval/episode_reward')
     if target is not None and step > 0 and ret is not None and ret >= target:
       raise ReachedTarget
@@ -234,12 +237,19 @@ def train_until(env, config, target: float | None,
   return rows, reached, time.perf_counter() - t0
 
 
-def ppo_progress(step: int, row: dict[str, Any]) -> None:
-  """One stderr line per PPO evaluation (in the model)."""
-  ret = row.get('eval/episode_reward')
-  print(f'PPO in the model, step {int(step):,}: return '
-        f'{ret if ret is not None else float("nan"):.4g}', file=sys.stderr,
-        flush=True)
+def ppo_progress(where: str) -> Callable[[int, dict[str, Any]], None]:
+  """A ``progress_fn`` printing one stderr line per PPO evaluation.
+
+  Args:
+    where: what PPO runs in, for the line ("in the model").
+  """
+  def show(step: int, row: dict[str, Any]) -> None:
+    ret = row.get('eval/episode_reward')
+    print(f'PPO {where}, step {int(step):,}: return '
+          f'{ret if ret is not None else float("nan"):.4g} '
+          f'({row.get("wall_s", float("nan")):.0f} s)', file=sys.stderr,
+          flush=True)
+  return show
 
 
 def run_model_config(robot: str, task: str, tuples: int, seed: int,
@@ -257,7 +267,8 @@ def run_model_config(robot: str, task: str, tuples: int, seed: int,
   ppo = model_ppo_config(robot, seed, tiny)
   env = ModelEnv(model, robot, task)
   t0 = time.perf_counter()
-  artifact, hist = train_policy(env, ppo, progress_fn=ppo_progress)
+  artifact, hist = train_policy(env, ppo,
+                                progress_fn=ppo_progress('in the model'))
   ppo_s = time.perf_counter() - t0
   episodes = episodes or (TINY['episodes'] if tiny else ppo.num_eval_envs)
   length = TINY['episode_length'] if tiny else ppo.episode_length
@@ -303,7 +314,8 @@ def run_baseline(robot: str, task: str, seed: int, tiny: bool = False,
   from zsl_jax import envs
   ppo = baseline_ppo_config(robot, seed, tiny, real_steps)
   env = envs.make(robot, task=task)
-  rows, _, wall = train_until(env, ppo, None)
+  rows, _, wall = train_until(env, ppo, None,
+                              ppo_progress('on MJX (baseline)'))
   result = {'kind': 'baseline', 'robot': robot, 'task': task,
             'seed': int(seed), 'tiny': bool(tiny), 'wall_s': wall,
             'real_steps': int(rows[-1]['step']) if rows else 0,
@@ -318,7 +330,8 @@ def run_baseline(robot: str, task: str, seed: int, tiny: bool = False,
 def run_early(env, ppo, early_steps: int) -> dict[str, Any]:
   """The baseline's short run: ``early_curve`` and its wall time."""
   early = early_config(ppo, early_steps)
-  rows, _, wall = train_until(env, early, None)
+  rows, _, wall = train_until(env, early, None,
+                              ppo_progress('on MJX (early run)'))
   # The early run may come from another call (or machine) than the long one.
   return {'early_curve': curve(rows), 'early_wall_s': wall,
           'early_ppo_config': early.to_json(),

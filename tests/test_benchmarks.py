@@ -136,10 +136,13 @@ def test_data_efficiency_baseline(mods, out_dir, capsys, monkeypatch):
   assert len(c['steps']) == len(c['return']) >= 3 and c['steps'][0] == 0
   assert all(_finite(r) for r in c['return'])
   assert 'early_curve' not in written
-  capsys.readouterr()
+  # Each evaluation of a baseline run is a line on stderr as it goes.
+  assert 'PPO on MJX (baseline), step 0: return ' in capsys.readouterr().err
   # Again with the early run: only it runs; the long run's record stays.
   result = de.main(argv + ['--early-steps', '160'])
-  assert 'adding it' in capsys.readouterr().err
+  err = capsys.readouterr().err
+  assert 'adding it' in err and 'PPO on MJX (early run), step 160: ' in err
+  assert 'PPO on MJX (baseline)' not in err
   again = json.loads(path.read_text())
   # What main returns is what it wrote.
   assert result['real_steps'] == written['real_steps']

@@ -322,6 +322,26 @@ def test_ppo_overrides_from_the_cli():
       ['run', '--robot', 'ant', '--ppo', 'num_envs=3'])
   with pytest.raises(ValueError, match='multiple of num_envs'):
     _ppo_config('ant', args, backend='gpu')
+  # The preset follows the machine unless asked; --tiny is --preset tiny.
+  from zsl_jax.policy.cli import pipeline_sizes, preset_of
+  parser = cli.build_parser()
+  run = lambda *a: parser.parse_args(['run', '--robot', 'ant', *a])  # noqa
+  assert preset_of(run(), 'cpu') == 'cpu-small'
+  assert preset_of(run(), 'gpu') == 'paper'
+  assert preset_of(run('--preset', 'paper'), 'cpu') == 'paper'
+  assert preset_of(run('--tiny'), 'gpu') == 'tiny'
+  with pytest.raises(ValueError, match='disagree'):
+    preset_of(run('--tiny', '--preset', 'paper'), 'cpu')
+  assert _ppo_config('ant', run('--preset', 'paper'), backend='cpu') == \
+      cfg_lib.ppo_config('ant')
+  assert _ppo_config('ant', run('--preset', 'cpu-small'), backend='gpu') == \
+      cfg_lib.small('ant')
+  paper = pipeline_sizes('ant', preset='paper')
+  assert paper == pipeline_sizes('ant', backend='gpu')
+  assert (paper.preset, paper.data_steps) == ('paper', 105_000)
+  assert pipeline_sizes('ant', backend='cpu').preset == 'cpu-small'
+  with pytest.raises(ValueError, match='unknown preset'):
+    pipeline_sizes('ant', preset='huge')
   # zsl run's random data: the paper's independent actions unless asked.
   parser = cli.build_parser()
   assert parser.parse_args(['run', '--robot', 'ant']).action_correlation == 0

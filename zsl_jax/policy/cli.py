@@ -8,6 +8,8 @@
 On CPU (``jax.default_backend() == 'cpu'``) the defaults are small enough to
 finish in minutes; on an accelerator they are the paper's (100,000 random
 tuples, 100-step training windows, 1,000,000 PPO steps per task).
+``--preset {tiny,cpu-small,paper}`` picks either on any machine (the paper's
+sizes on a CPU take hours); options you set override the preset's.
 
 ``--members K`` fits an ensemble instead of one model; ``--member``,
 ``--disagreement-penalty``, ``--disagreement-threshold``, ``--halt-penalty``,
@@ -104,7 +106,12 @@ def _add_ppo_args(p) -> None:
                  'episode_length=100 --ppo num_envs=1024 --ppo '
                  'policy_hidden=128,128); see zsl_jax.policy.config')
   p.add_argument('--tiny', action='store_true',
-                 help='smoke-test sizes (seconds of training, useless policy)')
+                 help='smoke-test sizes (seconds of training, useless policy);'
+                 ' = --preset tiny')
+  p.add_argument('--preset', choices=PRESETS, default=None,
+                 help='the sizes the other options start from: tiny, '
+                 'cpu-small (the default on a CPU: minutes) or paper (the '
+                 'default on an accelerator: the paper\'s sizes)')
   p.add_argument('--seed', type=int, default=0)
   p.add_argument('--no-progress', action='store_true')
 
@@ -190,12 +197,46 @@ class PipelineSizes:
   preset: str
 
 
-def pipeline_sizes(robot: str, tiny: bool = False,
-                   backend: str | None = None) -> PipelineSizes:
-  """The stage sizes: tiny, small (CPU) or the paper's (accelerators)."""
+PRESETS = ('tiny', 'cpu-small', 'paper')
+
+
+def preset_of(args, backend: str | None = None) -> str:
+  """The preset a command runs at: ``--preset``/``--tiny``, else by backend.
+
+  Raises:
+    ValueError: ``--tiny`` beside another ``--preset``.
+  """
+  preset = getattr(args, 'preset', None)
+  if getattr(args, 'tiny', False):
+    if preset not in (None, 'tiny'):
+      raise ValueError(f'--tiny and --preset {preset} disagree; pass one')
+    return 'tiny'
+  return preset or default_preset(backend)
+
+
+def default_preset(backend: str | None = None) -> str:
+  """``cpu-small`` on a CPU (minutes), ``paper`` on an accelerator."""
   import jax
-  backend = backend or jax.default_backend()
-  if tiny:
+  return 'cpu-small' if (backend or jax.default_backend()) == 'cpu' \
+      else 'paper'
+
+
+def pipeline_sizes(robot: str, tiny: bool = False,
+                   backend: str | None = None,
+                   preset: str | None = None) -> PipelineSizes:
+  """The stage sizes of a preset (``PRESETS``).
+
+  Args:
+    robot: the robot (the sizes are the same for all five today).
+    tiny: the smoke-test sizes (``preset='tiny'``).
+    backend: picks the preset when none is given: ``'cpu'`` gets
+      ``cpu-small``, an accelerator ``paper``.
+    preset: one of ``PRESETS``; overrides ``tiny`` and ``backend``.
+  """
+  preset = preset or ('tiny' if tiny else default_preset(backend))
+  if preset not in PRESETS:
+    raise ValueError(f'unknown preset {preset!r}; valid: {", ".join(PRESETS)}')
+  if preset == 'tiny':
     return PipelineSizes(
         data_steps=2_000, data_envs=20,
         model_config={'hidden_size': 32, 'decoder_layers': (32,)},
@@ -203,7 +244,7 @@ def pipeline_sizes(robot: str, tiny: bool = False,
                     'windows_per_epoch': 256, 'val_windows': 128,
                     'val_batch_size': 128, 'patience': 2},
         episodes=4, eval_episode_length=20, preset='tiny')
-  if backend == 'cpu':
+  if preset == 'cpu-small':
     return PipelineSizes(
         data_steps=20_000, data_envs=40,
         model_config={'hidden_size': 64, 'decoder_layers': (64,)},
@@ -222,10 +263,10 @@ def pipeline_sizes(robot: str, tiny: bool = False,
 def _ppo_config(robot: str, args, backend: str | None = None):
   import jax
   from zsl_jax.policy import config as cfg
-  backend = backend or jax.default_backend()
-  if args.tiny:
+  preset = preset_of(args, backend)
+  if preset == 'tiny':
     c = cfg.tiny(seed=args.seed)
-  elif backend == 'cpu':
+  elif preset == 'cpu-small':
     c = cfg.small(robot, seed=args.seed)
   else:
     c = cfg.ppo_config(robot, seed=args.seed)
@@ -317,7 +358,7 @@ def run_pipeline(args) -> int:
   os.makedirs(out, exist_ok=True)
   enable_compilation_cache()
   backend = jax.default_backend()
-  sizes = pipeline_sizes(args.robot, tiny=args.tiny, backend=backend)
+  sizes = pipeline_sizes(args.robot, preset=preset_of(args, backend))
   ppo = _ppo_config(args.robot, args, backend)
   episodes = args.episodes or sizes.episodes
   progress = not args.no_progress

@@ -221,19 +221,16 @@ def default_preset(backend: str | None = None) -> str:
       else 'paper'
 
 
-def pipeline_sizes(robot: str, tiny: bool = False,
-                   backend: str | None = None,
-                   preset: str | None = None) -> PipelineSizes:
+def pipeline_sizes(robot: str, preset: str | None = None,
+                   backend: str | None = None) -> PipelineSizes:
   """The stage sizes of a preset (``PRESETS``).
 
   Args:
     robot: the robot (the sizes are the same for all five today).
-    tiny: the smoke-test sizes (``preset='tiny'``).
-    backend: picks the preset when none is given: ``'cpu'`` gets
-      ``cpu-small``, an accelerator ``paper``.
-    preset: one of ``PRESETS``; overrides ``tiny`` and ``backend``.
+    preset: one of ``PRESETS``; default :func:`default_preset`.
+    backend: what the default preset follows (default jax's).
   """
-  preset = preset or ('tiny' if tiny else default_preset(backend))
+  preset = preset or default_preset(backend)
   if preset not in PRESETS:
     raise ValueError(f'unknown preset {preset!r}; valid: {", ".join(PRESETS)}')
   if preset == 'tiny':
@@ -261,7 +258,6 @@ def pipeline_sizes(robot: str, tiny: bool = False,
 
 
 def _ppo_config(robot: str, args, backend: str | None = None):
-  import jax
   from zsl_jax.policy import config as cfg
   preset = preset_of(args, backend)
   if preset == 'tiny':

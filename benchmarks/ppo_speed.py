@@ -29,6 +29,8 @@ whose MJX return reaches the model-trained policy's; both report the real
 steps they used.
 
   python benchmarks/ppo_speed.py --robot hopper --num-envs 256,1024,4096,16384
+  python benchmarks/ppo_speed.py --robot ant --num-envs 4096 --steps 50000000 \
+      --real-steps 6000000   # a long timed stretch for model / ceiling
   python benchmarks/ppo_speed.py --robot hopper --pipeline --tuples 100000
   python benchmarks/ppo_speed.py --tiny                       # CPU smoke
 """
@@ -128,7 +130,7 @@ def timing(rows: list[dict[str, float]], total_s: float) -> dict[str, Any]:
           'final_return': finite(rows[-1].get('eval/episode_reward'))}
 
 
-def speed_config(robot: str, num_envs: int, args):
+def speed_config(robot: str, num_envs: int, args, steps: int | None = None):
   from zsl_jax.policy import config as cfg
   base = cfg.tiny(seed=args.seed) if args.tiny else cfg.ppo_config(
       robot, seed=args.seed)
@@ -141,7 +143,7 @@ def speed_config(robot: str, num_envs: int, args):
                    num_evals=args.num_evals, num_eval_envs=args.num_eval_envs)
   # At least one training step per evaluation epoch.
   return c.replace(num_timesteps=max(
-      args.steps, (args.num_evals - 1) * c.steps_per_epoch()))
+      steps or args.steps, (args.num_evals - 1) * c.steps_per_epoch()))
 
 
 def bench_speed(args, save=lambda rows: None) -> list[dict[str, Any]]:
@@ -164,7 +166,9 @@ def bench_speed(args, save=lambda rows: None) -> list[dict[str, Any]]:
     row: dict[str, Any] = {'num_envs': n, 'model_desc': model_desc,
                            'ppo_config': config.to_json()}
     for name in args.envs.split(','):
-      hist, _, total = de.train_until(variants[name](), config, None)
+      steps = args.real_steps if name == 'real' else None
+      hist, _, total = de.train_until(
+          variants[name](), speed_config(args.robot, n, args, steps), None)
       row[name] = timing(hist, total)
       print(json.dumps({'num_envs': n, 'env': name, **row[name]}),
             file=sys.stderr, flush=True)
@@ -228,6 +232,10 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--steps', type=int, default=1_000_000,
                  help='env steps per run (raised to one training step per '
                  'evaluation epoch at least)')
+  p.add_argument('--real-steps', type=int, default=None,
+                 help='env steps of the real env only (default --steps): '
+                 'the model and zero-cost envs are 3-20x faster, so their '
+                 'ratio wants a longer timed stretch than MJX needs')
   p.add_argument('--rounds', type=int, default=1,
                  help='unrolls per env per PPO training step')
   p.add_argument('--num-evals', type=int, default=5)

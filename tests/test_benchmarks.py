@@ -44,7 +44,10 @@ def _finite(*xs) -> bool:
 
 def test_ppo_speed_tiny(mods, tmp_path):
   out = tmp_path / 'speed.json'
-  result = mods['ppo_speed'].main(['--tiny', '--out', str(out)])
+  # --real-steps gives MJX its own (here the default, cached) budget while
+  # the cheap envs run twice as long.
+  result = mods['ppo_speed'].main(['--tiny', '--steps', '960',
+                                   '--real-steps', '480', '--out', str(out)])
   assert json.loads(out.read_text()) == json.loads(json.dumps(result))
   assert result['device'] == 'cpu' and result['backend'] == 'cpu'
   (row,) = result['rows']
@@ -55,6 +58,8 @@ def test_ppo_speed_tiny(mods, tmp_path):
     assert _finite(t['sps_train'], t['sps_wall'], t['compile_s'],
                    t['wall_to_n_s'])
     assert t['sps_train'] >= t['sps_wall'] > 0
+  assert 480 <= row['real']['steps'] < 960 <= row['model']['steps']
+  assert row['zero']['steps'] >= 960
   for k in ('model_over_real', 'model_over_zero', 'real_over_zero'):
     assert _finite(row[k]) and row[k] > 0
 

@@ -3,11 +3,13 @@
 # GRU-256 stand-in) and the zero-cost ceiling. Robots one after another, not
 # side by side: these are timings, and each ratio comes from one process.
 #   ROBOTS="hopper ant humanoid" NUM_ENVS=4096 bash benchmarks/gpu/ppo_speed.sh
+# REAL_STEPS gives the real env its own budget (the cheap envs' ratio wants
+# a long timed stretch: STEPS=50000000 REAL_STEPS=6000000).
 source "$(dirname "$0")/common.sh"
 ROBOTS=${ROBOTS:-hopper ant humanoid}
 NUM_ENVS=${NUM_ENVS:-4096}
 STEPS=${STEPS:-6000000}
-X=(--num-envs $NUM_ENVS --steps $STEPS); [ "${TINY:-0}" = 1 ] && X=(--tiny)
+X=(--num-envs $NUM_ENVS --steps $STEPS ${REAL_STEPS:+--real-steps $REAL_STEPS}); [ "${TINY:-0}" = 1 ] && X=(--tiny)
 for r in $ROBOTS; do
   timeout $(left) python3 $R/benchmarks/ppo_speed.py --robot $r "${X[@]}" \
     --out $O/ppo_speed_$r.json > $O/ppo_speed_$r.log 2>&1

@@ -234,8 +234,8 @@ def parse(argv=None) -> argparse.Namespace:
                  'evaluation epoch at least)')
   p.add_argument('--real-steps', type=int, default=None,
                  help='env steps of the real env only (default --steps): '
-                 'the model and zero-cost envs are 3-20x faster, so their '
-                 'ratio wants a longer timed stretch than MJX needs')
+                 'the model and zero-cost envs step several times faster, '
+                 'so their ratio wants a longer timed stretch than MJX')
   p.add_argument('--rounds', type=int, default=1,
                  help='unrolls per env per PPO training step')
   p.add_argument('--num-evals', type=int, default=5)

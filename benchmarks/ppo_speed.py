@@ -165,10 +165,13 @@ def bench_speed(args, save=lambda rows: None) -> list[dict[str, Any]]:
     config = speed_config(args.robot, n, args)
     row: dict[str, Any] = {'num_envs': n, 'model_desc': model_desc,
                            'ppo_config': config.to_json()}
+    real_config = config
+    if args.real_steps:  # its own budget, recorded beside the others'
+      real_config = speed_config(args.robot, n, args, args.real_steps)
+      row['real_ppo_config'] = real_config.to_json()
     for name in args.envs.split(','):
-      steps = args.real_steps if name == 'real' else None
       hist, _, total = de.train_until(
-          variants[name](), speed_config(args.robot, n, args, steps), None)
+          variants[name](), real_config if name == 'real' else config, None)
       row[name] = timing(hist, total)
       print(json.dumps({'num_envs': n, 'env': name, **row[name]}),
             file=sys.stderr, flush=True)

@@ -60,6 +60,8 @@ def test_ppo_speed_tiny(mods, tmp_path):
     assert t['sps_train'] >= t['sps_wall'] > 0
   assert 480 <= row['real']['steps'] < 960 <= row['model']['steps']
   assert row['zero']['steps'] >= 960
+  assert row['real_ppo_config']['num_timesteps'] == 480
+  assert row['ppo_config']['num_timesteps'] == 960
   for k in ('model_over_real', 'model_over_zero', 'real_over_zero'):
     assert _finite(row[k]) and row[k] > 0
 

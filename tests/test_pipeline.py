@@ -24,6 +24,11 @@ def test_zsl_run_tiny(tmp_path, capsys):
   assert summary['data']['num_tuples'] >= 2000
   assert summary['model_config']['hidden_size'] == 16
   assert summary['model_config']['decoder_layers'] == [32]  # the preset's
+  # The fitted model's config, sizes filled in from the data.
+  assert summary['model_config']['robot'] == 'hopper'
+  assert summary['model_config']['state_size'] == 10  # hopper's sensors
+  assert len(summary['model_config']['sensor_names']) == 10
+  assert summary['model_config']['action_size'] == 3
   assert summary['fit_config']['max_epochs'] == 1
   assert summary['fit_config']['seq_len'] == 10
   for task in ('walk', 'jump'):

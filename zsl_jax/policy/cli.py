@@ -397,6 +397,9 @@ def run_pipeline(args) -> int:
     model, fit_hist = fit(train, val, model_config, fit_config,
                           out_dir=model_dir, progress=progress)
   timings['fit_s'] = time.perf_counter() - t
+  # The fitted model's config: the one above has no robot, sensors or
+  # sizes yet (the fit fills them in from the data).
+  summary['model_config'] = model.config.to_dict()
   summary['model'] = {'path': model_dir,
                       'best_val': _jsonable(fit_hist.get('best_val')),
                       'best_epoch': _jsonable(fit_hist.get('best_epoch')),

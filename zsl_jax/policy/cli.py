@@ -387,8 +387,7 @@ def run_pipeline(args) -> int:
   model_kw, fit_kw = config_overrides(args, prefix='fit-')
   model_config = SelfModelConfig(**{**sizes.model_config, **model_kw})
   fit_config = FitConfig(seed=args.seed, **{**sizes.fit_config, **fit_kw})
-  summary.update(model_config=model_config.to_dict(),
-                 fit_config=dataclasses.asdict(fit_config))
+  summary['fit_config'] = dataclasses.asdict(fit_config)
   if args.members > 1 or args.bootstrap:
     model, fit_hist = fit_ensemble(
         train, val, model_config, fit_config, num_members=args.members,
@@ -397,8 +396,8 @@ def run_pipeline(args) -> int:
     model, fit_hist = fit(train, val, model_config, fit_config,
                           out_dir=model_dir, progress=progress)
   timings['fit_s'] = time.perf_counter() - t
-  # The fitted model's config: the one above has no robot, sensors or
-  # sizes yet (the fit fills them in from the data).
+  # The fitted model's config: the one passed to the fit has no robot,
+  # sensors or sizes yet (the fit fills them in from the data).
   summary['model_config'] = model.config.to_dict()
   summary['model'] = {'path': model_dir,
                       'best_val': _jsonable(fit_hist.get('best_val')),

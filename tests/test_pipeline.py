@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+from importlib.metadata import version
 
 from zsl_jax import cli
 from zsl_jax.policy.train import load_policy
@@ -21,6 +22,8 @@ def test_zsl_run_tiny(tmp_path, capsys):
 
   summary = json.load(open(os.path.join(out, 'summary.json')))
   assert summary['robot'] == 'hopper' and summary['preset'] == 'tiny'
+  assert summary['backend'] == 'cpu' and summary['device'] == 'cpu'
+  assert summary['versions']['brax'] == version('brax')
   assert summary['data']['num_tuples'] >= 2000
   assert summary['model_config']['hidden_size'] == 16
   assert summary['model_config']['decoder_layers'] == [32]  # the preset's

@@ -360,7 +360,9 @@ def run_pipeline(args) -> int:
   progress = not args.no_progress
   timings: dict[str, float] = {}
   summary: dict[str, Any] = {
-      'robot': args.robot, 'tasks': args.tasks, 'backend': backend,
+      'robot': args.robot, 'tasks': args.tasks,
+      # Where it ran and with what, so that a summary names its own card.
+      **data_lib.where_run(), 'versions': data_lib.versions(),
       'preset': sizes.preset, 'sizes': dataclasses.asdict(sizes),
       'ppo_config': ppo.to_json(), 'seed': args.seed,
       'members': args.members, 'bootstrap': bool(args.bootstrap),

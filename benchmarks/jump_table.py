@@ -123,7 +123,7 @@ def table(rows: list[dict[str, Any]]) -> str:
   n = len(rows)
   both = sum(r['passes_mean'] and r['passes_max'] for r in rows)
   peak = sum(r['passes_max'] for r in rows)
-  lines += ['', f'{n} runs: the base rises above the other policies\' on '
+  lines += ['', f'{n} run{"" if n == 1 else "s"}: the base rises above the other policies\' on '
             f'the maximum in {peak}, on mean and maximum in {both}.']
   return '\n'.join(lines)
 

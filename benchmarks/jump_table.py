@@ -11,6 +11,13 @@ one (``zsl run --tasks walk,jump``), else the 100,000-tuple walk run of
 ``benchmarks/data_efficiency.py`` with the same robot and seed (the same
 random data, another fit) from ``--walk`` folders.
 
+A jump episode ends where the base passes the robot's jump height
+(``standing_height + jump_height``, the paper's rule), so a jump policy's
+peak stops near that height while a walk or random policy's episode runs
+on: the ``passed`` column says whether any jump episode (and any random
+one) passed it, which the maximum comparison alone would count against the
+policy.
+
   python benchmarks/jump_table.py benchmarks/results/jump \\
       --walk benchmarks/results/data_efficiency --out jump.md
 """
@@ -22,6 +29,8 @@ import glob
 import json
 import os
 from typing import Any
+
+from zsl_jax import envs
 
 WALK_TUPLES = 100_000
 
@@ -72,6 +81,8 @@ def row(summary: dict[str, Any], walks: dict) -> dict[str, Any] | None:
   verdict = {k: all(jump[k] > o[k] for o in others)
              for k in ('height_mean', 'height_max')}
   replay = e.get('replay', {}).get('mse', {}).get('10')
+  cfg = envs.get_robot(robot)
+  threshold = cfg.standing_height + cfg.jump_height
   return {
       'robot': robot, 'seed': seed,
       'device': summary.get('device', summary.get('backend', '?')),
@@ -88,7 +99,9 @@ def row(summary: dict[str, Any], walks: dict) -> dict[str, Any] | None:
                   model['length_mean']),
       'replay_10': replay, 'fit_s': summary.get('timings', {}).get('fit_s'),
       'passes_mean': verdict['height_mean'],
-      'passes_max': verdict['height_max'], 'walk_compared': bool(walk)}
+      'passes_max': verdict['height_max'], 'walk_compared': bool(walk),
+      'threshold': threshold, 'reached': jump['height_max'] > threshold,
+      'random_reached': rnd['height_max'] > threshold}
 
 
 def _z(pair) -> str:
@@ -105,8 +118,9 @@ def table(rows: list[dict[str, Any]]) -> str:
       '| robot | seed | device | fit: best val L_seq (epoch) | MJX return '
       '| random | model predicted | distance (m) | z mean / max (m) | random '
       'z mean / max | walk z mean / max | episode: MJX / random / model '
-      '(steps) | replay@10 | rises above both: mean / max |',
-      '|---|---:|---|---|---:|---:|---:|---:|---|---|---|---|---:|---|']
+      '(steps) | replay@10 | rises above both: mean / max | jump height '
+      '(m): passed |',
+      '|---|---:|---|---|---:|---:|---:|---:|---|---|---|---|---:|---|---|']
   yes = lambda ok: 'yes' if ok else 'no'
   for r in sorted(rows, key=lambda r: (r['robot'], r['seed'])):
     fit = (f'{r["best_val"]:.3f} ({r["best_epoch"]})'
@@ -119,12 +133,16 @@ def table(rows: list[dict[str, Any]]) -> str:
         f'{_z(r["random_z"])} | {_z(r["walk_z"])} | '
         f'{r["lengths"][0]:.0f} / {r["lengths"][1]:.0f} / '
         f'{r["lengths"][2]:.0f} | {_num(r["replay_10"], ".3f")} | '
-        f'{yes(r["passes_mean"])} / {yes(r["passes_max"])}{walked} |')
+        f'{yes(r["passes_mean"])} / {yes(r["passes_max"])}{walked} | '
+        f'{r["threshold"]:.2f}: {yes(r["reached"])} (random '
+        f'{yes(r["random_reached"])}) |')
   n = len(rows)
   both = sum(r['passes_mean'] and r['passes_max'] for r in rows)
   peak = sum(r['passes_max'] for r in rows)
-  lines += ['', f'{n} run{"" if n == 1 else "s"}: the base rises above the other policies\' on '
-            f'the maximum in {peak}, on mean and maximum in {both}.']
+  reached = sum(r['reached'] for r in rows)
+  lines += ['', f'{n} run{"" if n == 1 else "s"}: the base rises above the '
+            f'other policies\' on the maximum in {peak}, on mean and maximum '
+            f'in {both}; it passes the jump height in {reached}.']
   return '\n'.join(lines)
 
 

@@ -456,8 +456,9 @@ def run_pipeline(args) -> int:
               os.path.join(out, 'paths.png'), labels=('policy',))}
   z_curves = {task: results[task]['arrays']['policy'] for task in args.tasks}
   z_curves['random'] = results[args.tasks[0]]['arrays']['random']
-  figs['z'] = plots.plot_z(z_curves, os.path.join(out, 'z.png'), dt=dt,
-                           full=True)
+  # While the episodes run: after a fall, brax's models (which collide only
+  # at the feet) sink through the floor, and that is no height to show.
+  figs['z'] = plots.plot_z(z_curves, os.path.join(out, 'z.png'), dt=dt)
   summary['plots'] = figs
   summary['timings'] = timings
   with open(os.path.join(out, 'summary.json'), 'w') as f:

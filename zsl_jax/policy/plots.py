@@ -102,9 +102,14 @@ def plot_z(curves: Mapping[str, Mapping[str, np.ndarray]], path: str,
       [E, T + 1] and 'alive' [E, T], as in ``evaluate(...)['arrays'][...]``.
     path: PNG to write.
     dt: seconds per step for the x axis (steps if None).
-    full: draw 'z_full' over the whole horizon (the jump task ends an
-      episode at its height threshold; the paper's figure shows the robot
-      jumping on). Otherwise ended episodes stop contributing.
+    full: draw 'z_full' over the whole horizon, the robot acting on after
+      its episode ended (the jump task ends an episode at its height
+      threshold; the paper's figure shows the robot jumping on). Otherwise
+      ended episodes stop contributing. Read a full plot with care: in the
+      MJCF models (brax's) only the feet of hopper, ant and humanoid touch
+      the floor (walker2d: feet and torso; halfcheetah: head, thighs and
+      feet), so a robot that has fallen sinks through it (hopper's base
+      ends near -1 m); the episodes' fall rules end them before that.
   """
   plt = _plt()
   fig, ax = plt.subplots(figsize=(7, 4))

@@ -9,7 +9,10 @@ of the jump, random and walk policies, the episode lengths, and the verdict
 on both counts. The walk policy is the run's own ``walk`` task where it has
 one (``zsl run --tasks walk,jump``), else the 100,000-tuple walk run of
 ``benchmarks/data_efficiency.py`` with the same robot and seed (the same
-random data, another fit) from ``--walk`` folders.
+random data, another fit) from ``--walk`` folders. A run with both tasks
+judges its walk policy under the jump's rule too, from the jump's starts
+(the jump evaluation's ``others``); the table uses that where it is there,
+so all three policies' episodes end the same way (the column says which).
 
 A jump episode ends where the base passes the robot's jump height
 (``standing_height + jump_height``, the paper's rule), so a jump policy's
@@ -71,7 +74,9 @@ def row(summary: dict[str, Any], walks: dict) -> dict[str, Any] | None:
   e = tasks['jump']['eval']
   jump, rnd, model = e['policy'], e['random'], e['model']
   robot, seed = summary['robot'], int(summary['seed'])
-  if 'walk' in tasks:
+  if 'walk' in e.get('others', {}):
+    walk, walk_source = e['others']['walk'], 'same run, jump rule'
+  elif 'walk' in tasks:
     walk, walk_source = tasks['walk']['eval']['policy'], 'same run'
   else:
     walk = walks.get((robot, seed))
@@ -126,11 +131,12 @@ def table(rows: list[dict[str, Any]]) -> str:
     fit = (f'{r["best_val"]:.3f} ({r["best_epoch"]})'
            if r['best_val'] is not None else '—')
     walked = '' if r['walk_compared'] else ' (no walk run)'
+    rule = ' (jump rule)' if r['walk_source'] == 'same run, jump rule' else ''
     lines.append(
         f'| {r["robot"]} | {r["seed"]} | {r["device"]} | {fit} | '
         f'{r["mjx_return"]:.1f} | {r["random_return"]:.1f} | '
         f'{r["model_return"]:.0f} | {r["distance"]:.2f} | {_z(r["z"])} | '
-        f'{_z(r["random_z"])} | {_z(r["walk_z"])} | '
+        f'{_z(r["random_z"])} | {_z(r["walk_z"])}{rule} | '
         f'{r["lengths"][0]:.0f} / {r["lengths"][1]:.0f} / '
         f'{r["lengths"][2]:.0f} | {_num(r["replay_10"], ".3f")} | '
         f'{yes(r["passes_mean"])} / {yes(r["passes_max"])}{walked} | '

@@ -58,6 +58,12 @@ def test_jump_table_verdicts(tmp_path):
   _write(runs / 'walker2d_s0' / 'summary.json', _summary('walker2d', 0, {
       'walk': _eval(_fig(1.22, 1.50), rnd),
       'jump': _eval(_fig(1.25, 1.44), rnd)}))
+  # Both tasks, the walk judged under the jump's rule too: that one counts
+  # (under its own rule it peaks higher, 1.50, and would fail the max).
+  jump_eval = _eval(_fig(1.25, 1.44), rnd)
+  jump_eval['others'] = {'walk': dict(_fig(1.22, 1.30), policy_task='walk')}
+  _write(runs / 'walker2d_s1' / 'summary.json', _summary('walker2d', 1, {
+      'walk': _eval(_fig(1.22, 1.50), rnd), 'jump': jump_eval}))
   # No walk anywhere: judged against random alone, and said so.
   _write(runs / 'ant_s2' / 'summary.json', _summary(
       'ant', 2, {'jump': _eval(_fig(0.70, 1.30), _fig(0.71, 1.12))}, 'cpu'))
@@ -67,7 +73,12 @@ def test_jump_table_verdicts(tmp_path):
   res = jt.main([str(runs), '--walk', str(de), '--out',
                  str(tmp_path / 't.md')])
   got = {(r['robot'], r['seed']): r for r in res['rows']}
-  assert set(got) == {('hopper', 1), ('walker2d', 0), ('ant', 2)}
+  assert set(got) == {('hopper', 1), ('walker2d', 0), ('walker2d', 1),
+                      ('ant', 2)}
+  w1 = got[('walker2d', 1)]
+  assert w1['walk_source'] == 'same run, jump rule'
+  assert (w1['passes_mean'], w1['passes_max']) == (True, True)
+  assert '| 1.22 / 1.30 (jump rule) |' in res['table']
   h, w, a = got[('hopper', 1)], got[('walker2d', 0)], got[('ant', 2)]
   assert (h['passes_mean'], h['passes_max']) == (True, True)
   assert h['walk_z'] == (1.17, 1.32)
@@ -84,8 +95,8 @@ def test_jump_table_verdicts(tmp_path):
   assert (h['threshold'], h['reached']) == (1.55, False)
   assert (a['threshold'], a['reached']) == (1.05, True)
   assert a['random_reached'] and not h['random_reached']
-  assert res['table'].endswith('3 runs: the base rises above the other '
-                               "policies' on the maximum in 2, on mean and "
-                               'maximum in 1; it passes the jump height in '
+  assert res['table'].endswith('4 runs: the base rises above the other '
+                               "policies' on the maximum in 3, on mean and "
+                               'maximum in 2; it passes the jump height in '
                                '1.')
   assert (tmp_path / 't.md').read_text() == res['table'] + '\n'

@@ -42,6 +42,18 @@ def test_zsl_run_tiny(tmp_path, capsys):
     assert 'transfer_gap' in ev
     policy = load_policy(res['policy_path'])
     assert policy.robot == 'hopper' and policy.task == task
+  # Each task's evaluation runs the other task's policy under its own rule,
+  # from the same starts: a deterministic policy's episodes are the same
+  # until one of the two rules ends them, and jump's ends at a fall too.
+  walk, jump = (summary['tasks_results'][t]['eval'] for t in ('walk', 'jump'))
+  assert set(walk['others']) == {'jump'} and set(jump['others']) == {'walk'}
+  walk_in_jump = jump['others']['walk']
+  assert walk_in_jump['policy_task'] == 'walk'
+  assert walk_in_jump['length_mean'] <= walk['policy']['length_mean']
+  assert walk_in_jump['height_max'] <= walk['policy']['height_max']
+  # And the jump policy runs longer under the walk's rule (no height limit).
+  assert walk['others']['jump']['length_mean'] >= jump['policy'][
+      'length_mean']
   for name in ('learning_curve', 'paths', 'z'):
     assert os.path.getsize(summary['plots'][name]) > 1000
   assert os.path.isdir(os.path.join(out, 'model'))

@@ -399,9 +399,21 @@ def test_policy_save_load_round_trip(trained, tmp_path):
 def test_policy_evaluates_in_mjx(trained, model):
   artifact, *_ = trained
   res = evaluate(artifact, ROBOT, 'walk', episodes=4, seed=0,
-                 episode_length=EPISODE, self_model=model)
+                 episode_length=EPISODE, self_model=model,
+                 others={'again': artifact})
   summary = json_summary(res)
   json.dumps(summary)
+  # Another policy runs from the same starts under the same rule: here the
+  # policy itself, so the figures are the policy's to the bit.
+  assert summary['others']['again'] == dict(summary['policy'],
+                                            policy_task='walk')
+  np.testing.assert_array_equal(res['arrays']['again']['z'],
+                                res['arrays']['policy']['z'])
+  # Policies of one network share their inference function (so the rollout).
+  assert artifact.policy().apply is artifact.policy(False).apply
+  with pytest.raises(ValueError, match="'random' names one of"):
+    evaluate(artifact, ROBOT, 'walk', episodes=2, episode_length=5,
+             others={'random': artifact})
   for label in ('policy', 'random', 'model'):
     s = summary[label]
     assert set(s) >= {'return_mean', 'distance_mean', 'height_mean',

@@ -409,15 +409,22 @@ def run_pipeline(args) -> int:
         f'{f" ensemble of {args.members}" if args.members > 1 else ""} '
         f'({timings["fit_s"]:.0f} s)')
 
-  # 3-4. One policy per task, trained in the model, judged in MJX.
-  histories, results = {}, {}
+  # 3. One policy per task, trained in the model.
+  histories, results, artifacts, train_times = {}, {}, {}, {}
   summary['tasks_results'] = {}
   for task in args.tasks:
     t = time.perf_counter()
     env = ModelEnv(model, args.robot, task, dataset=train, **env_options)
-    artifact, hist = train_policy(env, ppo, progress=progress,
-                                  out_dir=os.path.join(out, f'policy_{task}'))
-    train_s = time.perf_counter() - t
+    artifacts[task], histories[task] = train_policy(
+        env, ppo, progress=progress,
+        out_dir=os.path.join(out, f'policy_{task}'))
+    train_times[task] = time.perf_counter() - t
+    print(f'[3/4] {task}: trained {train_times[task]:.0f} s')
+
+  # 4. Each judged in MJX, with the other tasks' policies under its rule
+  # (a jump episode ends at the jump height, whichever policy acts).
+  for task in args.tasks:
+    artifact, hist = artifacts[task], histories[task]
     t = time.perf_counter()
     # The model's prediction with the member choice it trained under (no
     # penalty or halts: those shape the training, not the prediction).
@@ -425,17 +432,18 @@ def run_pipeline(args) -> int:
                    seed=args.seed, episode_length=sizes.eval_episode_length,
                    self_model=model, model_env_options={
                        k: v for k, v in env_options.items()
-                       if k == 'member'})
+                       if k == 'member'},
+                   others={u: artifacts[u] for u in args.tasks if u != task})
     eval_s = time.perf_counter() - t
-    histories[task], results[task] = hist, res
+    results[task] = res
     summary['tasks_results'][task] = {
         'policy_path': os.path.join(out, f'policy_{task}', 'policy'),
-        'train_s': train_s, 'eval_s': eval_s,
+        'train_s': train_times[task], 'eval_s': eval_s,
         'model_steps': artifact.meta['num_timesteps'],
         'final_model_return': hist[-1].get('eval/episode_reward') if hist
         else None,
         'eval': json_summary(res)}
-    print(f'[3/4] {task}: trained {train_s:.0f} s; MJX return '
+    print(f'[4/4] {task} in MJX: return '
           f'{res["policy"]["return_mean"]:.3g} (random '
           f'{res["random"]["return_mean"]:.3g}, model predicted '
           f'{res["model"]["return_mean"]:.3g}), distance '
@@ -463,7 +471,7 @@ def run_pipeline(args) -> int:
   summary['timings'] = timings
   with open(os.path.join(out, 'summary.json'), 'w') as f:
     json.dump(summary, f, indent=1, default=_jsonable)
-  print(f'[4/4] summary, checkpoints and plots in {out}')
+  print(f'[done] summary, checkpoints and plots in {out}')
   return 0
 
 

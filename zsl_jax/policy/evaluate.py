@@ -98,7 +98,8 @@ def _summary(arrays: dict[str, np.ndarray]) -> dict[str, float]:
 def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
              episode_length: int | None = None, self_model=None,
              random_floor: bool = True,
-             model_env_options: dict[str, Any] | None = None
+             model_env_options: dict[str, Any] | None = None,
+             others: dict[str, Any] | None = None
              ) -> dict[str, Any]:
   """Rolls a policy out in the real MJX env and reports how it did.
 
@@ -115,17 +116,25 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
     model_env_options: ``ModelEnv`` keyword options of that prediction
       (e.g. ``{'member': 'episode'}``); default: the model env's defaults
       (an ensemble's mean).
+    others: name -> another policy of the robot (e.g. ``{'walk': ...}``),
+      rolled out in MJX from the same starts under *this* task's rule, so
+      its figures compare with the policy's on equal terms: a jump episode
+      ends at the jump height, whichever policy acts (the walk policy's own
+      evaluation runs under the walk's rule). Policies of the policy's
+      network share its compiled rollout.
 
   Returns:
     A dict: 'policy' (return, distance = x displacement, mean/max base
     height, length), 'random', 'model' (for an ensemble also
     'disagreement_mean', per counted step), 'transfer_gap' (model return
-    minus real return) and 'replay' (:func:`replay_error`: the model's open
+    minus real return), 'others' (name -> figures, with ``others``) and
+    'replay' (:func:`replay_error`: the model's open
     loop error along the policy's real trajectories) where computed,
     settings, and 'arrays' (numpy, not JSON):
     per label, 'xy' [E, T + 1, 2], 'z' [E, T + 1] (both frozen once the
     episode is done), 'z_full' [E, T + 1] (not frozen: the policy acts on
-    until T), 'alive' [E, T], 'rewards' [E, T]. ``json_summary`` drops the arrays.
+    until T), 'alive' [E, T], 'rewards' [E, T] (``others`` under their
+    names). ``json_summary`` drops the arrays.
 
   Raises:
     ValueError: the policy is of another robot or sensor layout, the task is
@@ -137,6 +146,13 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
                    'train it again')
   if episodes < 1:
     raise ValueError(f'episodes must be positive, got {episodes}')
+  others = {name: _as_policy(p) for name, p in (others or {}).items()}
+  for name, other in others.items():
+    if name in ('policy', 'random', 'model'):
+      raise ValueError(f'others: {name!r} names one of the evaluation\'s own '
+                       'rollouts; call it something else')
+    env.spec.require(f'policy {name!r}', other.robot, other.sensor_names,
+                     'train it again')
   T = int(episode_length or env.episode_length)
   rng = jax.random.PRNGKey(seed)
   k_reset, k_roll, k_rand = jax.random.split(rng, 3)
@@ -158,6 +174,20 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
     out = jax.device_get(run(policy.params, state0, key, jnp.asarray(use_random)))
     arrays[label] = out
     results[label] = _summary(out)
+  if others:
+    results['others'] = {}
+  for name, other in others.items():
+    # The policy's compiled rollout where the network (so ``apply``) and the
+    # sampling mode are the same; its own otherwise.
+    same = (other.apply is policy.apply
+            and other.deterministic == policy.deterministic)
+    orun = run if same else jax.jit(functools.partial(
+        _rollout, env, other.apply, other.deterministic, T,
+        position_fn=real_pos))
+    out = jax.device_get(orun(other.params, state0, k_roll,
+                              jnp.asarray(False)))
+    arrays[name] = out
+    results['others'][name] = dict(_summary(out), policy_task=other.task)
 
   if self_model is not None:
     from zsl_jax.policy.model_env import ModelEnv

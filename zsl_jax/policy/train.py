@@ -51,7 +51,16 @@ def make_network_factory(kwargs: dict[str, Any]):
 
 
 def _build_apply(network: dict[str, Any]):
-  """(params, obs [..., D], rng, deterministic) -> action [..., A]."""
+  """(params, obs [..., D], rng, deterministic) -> action [..., A].
+
+  One function per network config: policies of the same network share it,
+  so a rollout jitted for one (``evaluate``) runs the others uncompiled."""
+  return _apply_of(json.dumps(network, sort_keys=True))
+
+
+@functools.lru_cache(maxsize=None)
+def _apply_of(network_json: str):
+  network = json.loads(network_json)
   from brax.training import types
   from brax.training.acme import running_statistics
   from brax.training.agents.ppo import networks as ppo_networks

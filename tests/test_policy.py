@@ -377,7 +377,9 @@ def test_ppo_on_model_env(trained):
 def test_policy_save_load_round_trip(trained, tmp_path):
   artifact, _, _, out = trained
   path = artifact.save(str(tmp_path / 'copy'))
-  for p in (path, os.path.join(out, 'policy')):
+  # A saved policy, the training folder's final one, and the training folder
+  # itself (README: zsl eval --policy runs/ant/policy_walk).
+  for p in (path, os.path.join(out, 'policy'), out):
     loaded = load_policy(p)
     assert loaded.robot == ROBOT and loaded.task == 'walk'
     obs = jax.random.normal(jax.random.PRNGKey(0), (5, artifact.network[

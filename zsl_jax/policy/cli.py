@@ -144,7 +144,8 @@ def register(sub) -> None:
   p = sub.add_parser('eval', help='evaluate a policy in MJX',
                      description='Rolls a saved policy out on the real robot '
                      '(and, with --model, in the self-model) and prints JSON.')
-  p.add_argument('--policy', required=True, help='policy folder')
+  p.add_argument('--policy', required=True,
+                 help='a saved policy, or the zsl train --out folder holding it')
   p.add_argument('--robot', required=True, type=robots)
   p.add_argument('--task', required=True)
   p.add_argument('--model', default=None,

@@ -26,6 +26,7 @@ from zsl_jax.policy.config import PPOConfig
 FORMAT = 'zsl_jax.policy/1'
 _PARAMS_DIR = 'params'
 _META_FILE = 'policy.json'
+_POLICY_DIR = 'policy'  # train_policy's final policy inside its out_dir
 
 
 # -- networks -------------------------------------------------------------------
@@ -149,8 +150,14 @@ class PolicyArtifact:
 
   @classmethod
   def load(cls, path: str) -> 'PolicyArtifact':
+    """From a saved policy's folder, or the training folder that holds it
+    (``zsl train``'s ``--out``, whose final policy is ``policy/``)."""
     from brax.training import checkpoint as brax_ckpt
     meta_path = os.path.join(path, _META_FILE)
+    if not os.path.exists(meta_path) and os.path.exists(
+        os.path.join(path, _POLICY_DIR, _META_FILE)):
+      path = os.path.join(path, _POLICY_DIR)
+      meta_path = os.path.join(path, _META_FILE)
     if not os.path.exists(meta_path):
       raise FileNotFoundError(f'no policy at {path} (no {_META_FILE})')
     with open(meta_path) as f:
@@ -313,7 +320,7 @@ def train_policy(env, config: PPOConfig, progress_fn: Callable[[int, dict],
   artifact = PolicyArtifact(params=jax.device_get(tuple(params)),
                             network=network, meta=meta)
   if out_dir is not None:
-    artifact.save(os.path.join(out_dir, 'policy'))
+    artifact.save(os.path.join(out_dir, _POLICY_DIR))
     with open(os.path.join(out_dir, 'history.json'), 'w') as f:
       json.dump(history, f, indent=1)
   return artifact, history

@@ -553,13 +553,16 @@ def test_cli_bad_inputs(trained, capsys):
 
 def test_cli_train_then_eval(model, tmp_path, capsys):
   from zsl_jax import cli
-  model_dir = model.save(str(tmp_path / 'model'))
+  # As the README runs them (zsl fit --out runs/ant/model): train writes
+  # policy_TASK beside the model folder, and eval takes that folder.
+  model.save(str(tmp_path / 'model'))
+  model_dir = str(tmp_path / 'model')
   out = str(tmp_path / 'policy_jump')
   assert cli.main(['train', '--model', model_dir, '--task', 'jump', '--tiny',
-                   '--out', out, '--no-progress']) == 0
-  assert 'policy' in capsys.readouterr().out
+                   '--no-progress']) == 0
+  assert os.path.join(out, 'policy') in capsys.readouterr().out
   report = str(tmp_path / 'eval.json')
-  assert cli.main(['eval', '--policy', os.path.join(out, 'policy'), '--robot',
+  assert cli.main(['eval', '--policy', out, '--robot',
                    ROBOT, '--task', 'jump', '--episodes', '2',
                    '--episode-length', str(EPISODE), '--model', model_dir,
                    '--out', report]) == 0

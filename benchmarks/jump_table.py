@@ -18,8 +18,9 @@ A jump episode ends where the base passes the robot's jump height
 (``standing_height + jump_height``, the paper's rule), so a jump policy's
 peak stops near that height while a walk or random policy's episode runs
 on: the ``passed`` column says whether any jump episode (and any random
-one) passed it, which the maximum comparison alone would count against the
-policy.
+or walk one) passed it, which the maximum comparison alone would count
+against the policy. Passing it is no jump by itself: a halfcheetah that
+flips over lifts its base past it too, and its walk policies do.
 
   python benchmarks/jump_table.py benchmarks/results/jump \\
       --walk benchmarks/results/data_efficiency --out jump.md
@@ -106,7 +107,8 @@ def row(summary: dict[str, Any], walks: dict) -> dict[str, Any] | None:
       'passes_mean': verdict['height_mean'],
       'passes_max': verdict['height_max'], 'walk_compared': bool(walk),
       'threshold': threshold, 'reached': jump['height_max'] > threshold,
-      'random_reached': rnd['height_max'] > threshold}
+      'random_reached': rnd['height_max'] > threshold,
+      'walk_reached': walk['height_max'] > threshold if walk else None}
 
 
 def _z(pair) -> str:
@@ -132,6 +134,8 @@ def table(rows: list[dict[str, Any]]) -> str:
            if r['best_val'] is not None else '—')
     walked = '' if r['walk_compared'] else ' (no walk run)'
     rule = ' (jump rule)' if r['walk_source'] == 'same run, jump rule' else ''
+    walk_reached = ('' if r['walk_reached'] is None
+                    else f', walk {yes(r["walk_reached"])}')
     lines.append(
         f'| {r["robot"]} | {r["seed"]} | {r["device"]} | {fit} | '
         f'{r["mjx_return"]:.1f} | {r["random_return"]:.1f} | '
@@ -141,14 +145,16 @@ def table(rows: list[dict[str, Any]]) -> str:
         f'{r["lengths"][2]:.0f} | {_num(r["replay_10"], ".3f")} | '
         f'{yes(r["passes_mean"])} / {yes(r["passes_max"])}{walked} | '
         f'{r["threshold"]:.2f}: {yes(r["reached"])} (random '
-        f'{yes(r["random_reached"])}) |')
+        f'{yes(r["random_reached"])}{walk_reached}) |')
   n = len(rows)
   both = sum(r['passes_mean'] and r['passes_max'] for r in rows)
   peak = sum(r['passes_max'] for r in rows)
   reached = sum(r['reached'] for r in rows)
   lines += ['', f'{n} run{"" if n == 1 else "s"}: the base rises above the '
             f'other policies\' on the maximum in {peak}, on mean and maximum '
-            f'in {both}; it passes the jump height in {reached}.']
+            f'in {both}; it passes the jump height in {reached} (random '
+            f'actions in {sum(r["random_reached"] for r in rows)}, the walk '
+            f'policy in {sum(bool(r["walk_reached"]) for r in rows)}).']
   return '\n'.join(lines)
 
 

@@ -89,8 +89,9 @@ def test_jump_table_verdicts(tmp_path):
   assert not a['walk_compared']
   assert ('| hopper | 1 | NVIDIA H200 | 0.070 (3) | -7.2 | 0.0 | 99 | 0.10 | '
           '1.32 / 1.39 | 1.17 / 1.25 | 1.17 / 1.32 | 50 / 50 / 400 | 0.250 | '
-          'yes / yes | 1.55: no (random no) |') in res['table']
+          'yes / yes | 1.55: no (random no, walk no) |') in res['table']
   assert 'no / yes (no walk run) | 1.05: yes (random yes) |' in res['table']
+  assert a['walk_reached'] is None and h['walk_reached'] is False
   # Hopper's jump ends at 1.25 + 0.3 m, ant's at 0.75 + 0.3 m.
   assert (h['threshold'], h['reached']) == (1.55, False)
   assert (a['threshold'], a['reached']) == (1.05, True)
@@ -98,5 +99,6 @@ def test_jump_table_verdicts(tmp_path):
   assert res['table'].endswith('4 runs: the base rises above the other '
                                "policies' on the maximum in 3, on mean and "
                                'maximum in 2; it passes the jump height in '
-                               '1.')
+                               '1 (random actions in 1, the walk policy in '
+                               '0).')
   assert (tmp_path / 't.md').read_text() == res['table'] + '\n'

@@ -167,27 +167,27 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
                              'episode_length': T, 'seed': int(seed),
                              'policy_task': policy.task}
   arrays = {}
-  labels = [('policy', k_roll, False)]
+  # (label, compiled rollout, params, key, uniform random actions): one loop
+  # for the policy, the random floor and the other policies.
+  rollouts = [('policy', run, policy.params, k_roll, False)]
   if random_floor:
-    labels.append(('random', k_rand, True))
-  for label, key, use_random in labels:
-    out = jax.device_get(run(policy.params, state0, key, jnp.asarray(use_random)))
-    arrays[label] = out
-    results[label] = _summary(out)
-  if others:
-    results['others'] = {}
+    rollouts.append(('random', run, policy.params, k_rand, True))
   for name, other in others.items():
     # The policy's compiled rollout where the network (so ``apply``) and the
     # sampling mode are the same; its own otherwise.
     same = (other.apply is policy.apply
             and other.deterministic == policy.deterministic)
-    orun = run if same else jax.jit(functools.partial(
+    rollouts.append((name, run if same else jax.jit(functools.partial(
         _rollout, env, other.apply, other.deterministic, T,
-        position_fn=real_pos))
-    out = jax.device_get(orun(other.params, state0, k_roll,
-                              jnp.asarray(False)))
-    arrays[name] = out
-    results['others'][name] = dict(_summary(out), policy_task=other.task)
+        position_fn=real_pos)), other.params, k_roll, False))
+  for label, fn, params, key, use_random in rollouts:
+    out = jax.device_get(fn(params, state0, key, jnp.asarray(use_random)))
+    arrays[label] = out
+    if label in others:
+      results.setdefault('others', {})[label] = dict(
+          _summary(out), policy_task=others[label].task)
+    else:
+      results[label] = _summary(out)
 
   if self_model is not None:
     from zsl_jax.policy.model_env import ModelEnv

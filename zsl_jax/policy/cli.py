@@ -390,7 +390,7 @@ def run_pipeline(args) -> int:
   model_kw, fit_kw = config_overrides(args, prefix='fit-')
   model_config = SelfModelConfig(**{**sizes.model_config, **model_kw})
   fit_config = FitConfig(seed=args.seed, **{**sizes.fit_config, **fit_kw})
-  summary['fit_config'] = dataclasses.asdict(fit_config)
+  summary['fit_config'] = fit_config.to_dict()
   if args.members > 1 or args.bootstrap:
     model, fit_hist = fit_ensemble(
         train, val, model_config, fit_config, num_members=args.members,

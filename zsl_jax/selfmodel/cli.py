@@ -15,7 +15,6 @@ mean's and the members' disagreement on the validation data (the scale of
 
 from __future__ import annotations
 
-import dataclasses
 import json
 import os
 from typing import Any
@@ -182,7 +181,7 @@ def run(args) -> int:
     report['disagreement'] = disagreement_stats(model, val,
                                                 horizon=fit_config.seq_len)
   report['model_config'] = model.config.to_dict()
-  report['fit_config'] = dataclasses.asdict(fit_config)
+  report['fit_config'] = fit_config.to_dict()
   os.makedirs(args.out, exist_ok=True)
   json_path = os.path.join(args.out, 'open_loop_error.json')
   with open(json_path, 'w') as f:

@@ -32,9 +32,13 @@ import argparse
 import glob
 import json
 import os
+import sys
 from typing import Any
 
 from zsl_jax import envs
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import summarize  # noqa: E402  (reads the data-efficiency records)
 
 WALK_TUPLES = 100_000
 
@@ -55,16 +59,12 @@ def find_summaries(paths: list[str]) -> list[str]:
 
 def walk_policies(dirs: list[str]) -> dict[tuple[str, int], dict[str, Any]]:
   """(robot, seed) -> the walk policy's MJX figures of data_efficiency runs
-  at ``WALK_TUPLES`` tuples."""
-  out = {}
-  for d in dirs:
-    for f in sorted(glob.glob(os.path.join(d, 'model_*_walk_n*_s*.json'))):
-      rec = json.load(open(f))
-      if rec.get('kind') != 'model' or rec.get('tuples') != WALK_TUPLES:
-        continue
-      out[(rec['robot'], int(rec['seed']))] = dict(
-          rec['eval']['policy'], source=os.path.basename(f))
-  return out
+  at ``WALK_TUPLES`` tuples (read as ``summarize.py`` reads them)."""
+  models, _ = summarize.load(dirs)
+  return {(rec['robot'], int(rec['seed'])): dict(rec['eval']['policy'],
+                                                  source=rec['source'])
+          for rec in models
+          if rec.get('task', 'walk') == 'walk' and rec.get('tuples') == WALK_TUPLES}
 
 
 def row(summary: dict[str, Any], walks: dict) -> dict[str, Any] | None:

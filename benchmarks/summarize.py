@@ -43,7 +43,10 @@ SIZES = (1_000, 10_000, 100_000)
 
 
 def load(paths: list[str]) -> tuple[list[dict], list[dict]]:
-  """(model-trained records, baseline records) from files or folders."""
+  """(model-trained records, baseline records) from files or folders.
+
+  Each record gets ``source``: the name of the file it came from.
+  """
   files = []
   for p in paths:
     files += sorted(glob.glob(os.path.join(p, '*.json'))) if os.path.isdir(
@@ -57,6 +60,7 @@ def load(paths: list[str]) -> tuple[list[dict], list[dict]]:
         continue
     if not isinstance(d, dict):
       continue
+    d.setdefault('source', os.path.basename(f))
     if d.get('kind') == 'model':
       models.append(d)
     elif d.get('kind') == 'baseline':

@@ -166,6 +166,10 @@ def test_data_efficiency_baseline(mods, out_dir, capsys, monkeypatch):
 
 
 def test_summarize_on_the_runs(mods, out_dir, tmp_path):
+  # It reads what the data_efficiency tests above wrote (their runs are too
+  # slow to repeat here); selected alone (-k) it has nothing to read.
+  if not list(out_dir.glob('*.json')):
+    pytest.skip('needs the data_efficiency tests of this module first')
   res = mods['summarize'].main([str(out_dir), '--plot',
                                 str(tmp_path / 'p.png'),
                                 '--out', str(tmp_path / 't.md')])

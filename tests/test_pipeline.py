@@ -34,6 +34,9 @@ def test_zsl_run_tiny(tmp_path, capsys):
   assert summary['model_config']['action_size'] == 3
   assert summary['fit_config']['max_epochs'] == 1
   assert summary['fit_config']['seq_len'] == 10
+  # A fresh fit: all its epochs ran in this process (fit_s counts them).
+  assert summary['model']['epochs_run'] == 1
+  assert summary['model']['resumed_from'] is None
   for task in ('walk', 'jump'):
     res = summary['tasks_results'][task]
     ev = res['eval']

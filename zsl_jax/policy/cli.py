@@ -405,10 +405,15 @@ def run_pipeline(args) -> int:
   summary['model'] = {'path': model_dir,
                       'best_val': _jsonable(fit_hist.get('best_val')),
                       'best_epoch': _jsonable(fit_hist.get('best_epoch')),
-                      'stop_reason': _jsonable(fit_hist.get('stop_reason'))}
+                      'stop_reason': _jsonable(fit_hist.get('stop_reason')),
+                      # A resumed fit's fit_s counts this process only.
+                      'epochs_run': _jsonable(fit_hist.get('epochs_run')),
+                      'resumed_from': _jsonable(fit_hist.get('resumed_from'))}
+  resumed = fit_hist.get('resumed_from')
   print(f'[2/4] fitted the self-model'
         f'{f" ensemble of {args.members}" if args.members > 1 else ""} '
-        f'({timings["fit_s"]:.0f} s)')
+        f'({timings["fit_s"]:.0f} s'
+        f'{f", resumed after epoch {resumed}" if resumed is not None else ""})')
 
   # 3. One policy per task, trained in the model.
   histories, results, artifacts, train_times = {}, {}, {}, {}

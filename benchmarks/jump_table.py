@@ -64,7 +64,8 @@ def walk_policies(dirs: list[str]) -> dict[tuple[str, int], dict[str, Any]]:
   return {(rec['robot'], int(rec['seed'])): dict(rec['eval']['policy'],
                                                   source=rec['source'])
           for rec in models
-          if rec.get('task', 'walk') == 'walk' and rec.get('tuples') == WALK_TUPLES}
+          if rec.get('task', 'walk') == 'walk'
+          and rec.get('tuples') == WALK_TUPLES}
 
 
 def row(summary: dict[str, Any], walks: dict) -> dict[str, Any] | None:

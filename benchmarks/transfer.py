@@ -161,9 +161,7 @@ def get_model(args, train, val, members: int) -> tuple[Any, dict[str, Any]]:
   record = {
       'path': path, 'members': int(members), 'bootstrap': bool(bootstrap),
       'train_fingerprint': fingerprint, 'fit_s': fit_s,
-      'epochs_run': hist['epochs_run'], 'best_epoch': hist['best_epoch'],
-      'best_val': hist['best_val'], 'stop_reason': hist['stop_reason'],
-      'resumed_from': hist['resumed_from'],
+      **selfmodel.fit_outcome(hist),
       'seconds_per_epoch': _median(hist['seconds'][1:] or hist['seconds']),
       'open_loop': {k: report[k]['mse'] for k in (
           'model', 'members', 'stays', 'linear') if k in report},

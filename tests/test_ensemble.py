@@ -28,7 +28,8 @@ from zsl_jax import envs
 from zsl_jax.policy.model_env import ModelEnv, initial_states
 from zsl_jax.selfmodel import (EnsembleModel, FitConfig, SelfModel,
                                SelfModelConfig, checkpoints, disagreement,
-                               disagreement_stats, fit, fit_ensemble, load)
+                               disagreement_stats, fit, fit_ensemble,
+                               fit_outcome, load)
 from zsl_jax.selfmodel.ensemble import bootstrap_starts
 
 
@@ -229,6 +230,9 @@ def test_resume_and_divergence(ens3, split, tmp_path):
   again, h2 = fit_ensemble(train, val, SMALL, FIT, num_members=3,
                            out_dir=out)
   assert h2['resumed_from'] == 2 and h2['val_seq'] == hist['val_seq']
+  outcome = fit_outcome(h2)  # per-member figures as plain lists
+  assert json.loads(json.dumps(outcome)) == outcome
+  assert len(outcome['best_val']) == 3 and outcome['resumed_from'] == 2
   assert _same(again.params, whole.params)
   # A learning rate that blows every member up: the fit stops, warns and
   # keeps the params of the epoch before.

@@ -21,7 +21,7 @@ import pytest
 from zsl_jax import data as data_lib
 from zsl_jax import envs
 from zsl_jax.selfmodel import (FitConfig, Normalizer, SelfModel,
-                               SelfModelConfig, fit)
+                               SelfModelConfig, fit, fit_outcome)
 from zsl_jax.selfmodel import checkpoints, losses
 from zsl_jax.selfmodel.training import all_starts
 
@@ -260,6 +260,11 @@ def resumed(split, tmp_path_factory):
 def test_resume_is_bit_exact(resumed):
   (m1, h1), (m2, h2), out = resumed
   assert h2['resumed_from'] == 2 and h1['resumed_from'] is None
+  # What reports and summaries record of a fit: plain JSON, the resume kept.
+  outcome = fit_outcome(h2)
+  assert json.loads(json.dumps(outcome)) == outcome
+  assert outcome['resumed_from'] == 2 and outcome['epochs_run'] == 4
+  assert fit_outcome(h1)['resumed_from'] is None
   same = jax.tree_util.tree_map(lambda a, b: bool(np.array_equal(a, b)),
                                 m1.params, m2.params)
   assert all(jax.tree_util.tree_leaves(same))

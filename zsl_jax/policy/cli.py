@@ -334,7 +334,8 @@ def run_pipeline(args) -> int:
   from zsl_jax.policy.evaluate import evaluate, json_summary
   from zsl_jax.policy.model_env import ModelEnv
   from zsl_jax.policy.train import enable_compilation_cache, train_policy
-  from zsl_jax.selfmodel import FitConfig, SelfModelConfig, fit, fit_ensemble
+  from zsl_jax.selfmodel import (FitConfig, SelfModelConfig, fit,
+                                fit_ensemble, fit_outcome)
   from zsl_jax.selfmodel.cli import config_overrides
 
   env_options = model_env_options(args)
@@ -402,13 +403,8 @@ def run_pipeline(args) -> int:
   # The fitted model's config: the one passed to the fit has no robot,
   # sensors or sizes yet (the fit fills them in from the data).
   summary['model_config'] = model.config.to_dict()
-  summary['model'] = {'path': model_dir,
-                      'best_val': _jsonable(fit_hist.get('best_val')),
-                      'best_epoch': _jsonable(fit_hist.get('best_epoch')),
-                      'stop_reason': _jsonable(fit_hist.get('stop_reason')),
-                      # A resumed fit's fit_s counts this process only.
-                      'epochs_run': _jsonable(fit_hist.get('epochs_run')),
-                      'resumed_from': _jsonable(fit_hist.get('resumed_from'))}
+  # A resumed fit's fit_s counts this process only (resumed_from says).
+  summary['model'] = {'path': model_dir, **fit_outcome(fit_hist)}
   resumed = fit_hist.get('resumed_from')
   print(f'[2/4] fitted the self-model'
         f'{f" ensemble of {args.members}" if args.members > 1 else ""} '

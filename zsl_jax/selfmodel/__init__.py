@@ -18,7 +18,8 @@ in for the robot (``zsl_jax.policy`` trains inside it)::
 
 from zsl_jax.selfmodel.model import SelfModel, SelfModelConfig
 from zsl_jax.selfmodel.normalizer import Normalizer
-from zsl_jax.selfmodel.training import FitConfig, epoch_line, fit
+from zsl_jax.selfmodel.training import (FitConfig, epoch_line, fit,
+                                        fit_outcome)
 from zsl_jax.selfmodel.evaluation import evaluate
 from zsl_jax.selfmodel.ensemble import (EnsembleModel, disagreement,
                                         disagreement_stats, fit_ensemble,
@@ -26,4 +27,5 @@ from zsl_jax.selfmodel.ensemble import (EnsembleModel, disagreement,
 
 __all__ = ['EnsembleModel', 'FitConfig', 'Normalizer', 'SelfModel',
            'SelfModelConfig', 'disagreement', 'disagreement_stats',
-           'epoch_line', 'evaluate', 'fit', 'fit_ensemble', 'load']
+           'epoch_line', 'evaluate', 'fit', 'fit_ensemble', 'fit_outcome',
+           'load']

@@ -156,7 +156,8 @@ def summary_table(report: dict[str, Any]) -> str:
 
 def run(args) -> int:
   from zsl_jax import data as data_lib
-  from zsl_jax.selfmodel import disagreement_stats, fit, fit_ensemble
+  from zsl_jax.selfmodel import (disagreement_stats, fit, fit_ensemble,
+                                fit_outcome)
   model_config, fit_config = configs_from_args(args)
   ds = data_lib.load(args.data)
   train, val = ds.split(val_fraction=args.val_fraction)
@@ -172,9 +173,7 @@ def run(args) -> int:
     model, history = fit(train, val, model_config, fit_config,
                          out_dir=args.out, progress=not args.no_progress)
   report = model.evaluate(val, train=train)
-  report['fit'] = {k: history[k] for k in (
-      'best_epoch', 'best_val', 'monitor', 'stop_reason', 'epochs_run',
-      'resumed_from')}
+  report['fit'] = fit_outcome(history)
   if ensemble:
     report['fit'].update(num_members=args.members,
                          bootstrap=bool(args.bootstrap))

@@ -606,6 +606,27 @@ def run_fit_loop(members: Members, train, val, fit_config: FitConfig,
       resumed_from=resumed_from, step=step, epochs_run=epoch)
 
 
+def fit_outcome(history: dict[str, Any]) -> dict[str, Any]:
+  """How a fit ended, as plain JSON values (for reports and summaries).
+
+  Args:
+    history: what :func:`fit` or ``fit_ensemble`` returned beside the model.
+
+  Returns:
+    ``best_epoch``, ``best_val`` (per member lists for an ensemble),
+    ``monitor``, ``stop_reason``, ``epochs_run`` and ``resumed_from`` (the
+    epoch a resumed fit went on after, else None: a resumed fit's wall time
+    counts only the epochs of its own process).
+  """
+  def plain(x):
+    if isinstance(x, (np.ndarray, np.generic, jax.Array)):
+      return np.asarray(x).tolist()
+    return list(x) if isinstance(x, tuple) else x
+  return {k: plain(history.get(k)) for k in (
+      'best_epoch', 'best_val', 'monitor', 'stop_reason', 'epochs_run',
+      'resumed_from')}
+
+
 def fit(train, val, model_config: SelfModelConfig | None = None,
         fit_config: FitConfig | None = None, out_dir: str | None = None,
         progress_fn: Callable[[int, dict[str, Any]], None] | None = None,

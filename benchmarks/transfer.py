@@ -12,7 +12,7 @@ same starts, and the transfer gap |predicted - real| / |real|:
   mean            an ensemble of K (--members, default 5); the policy sees
                   the members' mean
   episode, step   one member drawn per episode / per step
-  penalty         mean, reward -= --penalty x disagreement (MOPO)
+  penalty         mean, reward -= --penalty (10) x disagreement (MOPO)
   threshold       mean, the episode ends where the disagreement passes the
                   --threshold-quantile (0.99) of its values along 100-step
                   open loops of the validation data (MOReL)
@@ -68,6 +68,13 @@ OPTIONS = ('single', 'mean', 'episode', 'step', 'penalty', 'threshold',
 DISTANCE_TARGET = ('halfcheetah', 'ant')
 GAP_TARGET = 0.10
 DISAGREEMENT_QUANTILES = (0.5, 0.9, 0.95, 0.99, 1.0)
+# The penalty option's coefficient, from a sweep on halfcheetah (CPU, session
+# 19; RESULTS): on one K = 3 ensemble, 1 and 2 left PPO walking no better
+# than the single model, 10 walked 9 to 15 m in each of its five PPO seeds,
+# 5 and 20 in two of three, 40 went 3 m and 80 stood still. In units of the
+# task's per-step reward per unit of normalised disagreement; other robots
+# not yet swept.
+PENALTY = 10.0
 # CPU smoke sizes (the PPO preset, env counts and episode length of
 # data_efficiency.py's TINY, so the tests share MJX compiles).
 TINY = dict(tuples=2_000, rows=20, hidden=32, seq_len=10, members=3,
@@ -184,7 +191,7 @@ def env_options(args, fit_record: dict[str, Any], val, model
     opts['member'] = args.option if args.option in ('episode', 'step') \
         else 'mean'
   if args.option == 'penalty':
-    opts['disagreement_penalty'] = 1.0
+    opts['disagreement_penalty'] = PENALTY
   if args.option == 'dataset_starts':
     opts['dataset_starts'] = 0.5
   if args.member is not None:
@@ -457,7 +464,8 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--member', choices=('mean', 'episode', 'step'),
                  default=None, help='override the option\'s member choice')
   p.add_argument('--penalty', type=float, default=None,
-                 help='disagreement penalty (the penalty option: 1.0)')
+                 help='disagreement penalty (the penalty option: '
+                 f'{PENALTY:g})')
   p.add_argument('--threshold', type=float, default=None,
                  help='absolute disagreement threshold')
   p.add_argument('--threshold-quantile', type=float, default=0.99,

@@ -22,6 +22,21 @@ def finite(x) -> float | None:
   return x if math.isfinite(x) else None
 
 
+def plain(x):
+  """x with its numpy and jax arrays and scalars as lists and Python numbers.
+
+  Lists and tuples are converted element by element. Also serves as
+  ``json.dump``'s ``default`` for what it cannot write.
+  """
+  import jax
+  import numpy as np
+  if isinstance(x, (list, tuple)):
+    return [plain(v) for v in x]
+  if isinstance(x, (np.ndarray, np.generic, jax.Array)):
+    return np.asarray(x).tolist()
+  return x
+
+
 def write_json(path: str, obj: Any, **dump_kwargs) -> str:
   """Writes obj to path through a temporary file and a rename; returns path."""
   os.makedirs(os.path.dirname(os.path.abspath(path)), exist_ok=True)

@@ -333,6 +333,7 @@ def run_pipeline(args) -> int:
   from zsl_jax.policy import plots
   from zsl_jax.policy.evaluate import evaluate, json_summary
   from zsl_jax.policy.model_env import ModelEnv
+  from zsl_jax.jsonio import plain
   from zsl_jax.policy.train import enable_compilation_cache, train_policy
   from zsl_jax.selfmodel import (FitConfig, SelfModelConfig, fit,
                                 fit_ensemble, fit_outcome)
@@ -472,7 +473,7 @@ def run_pipeline(args) -> int:
   summary['plots'] = figs
   summary['timings'] = timings
   with open(os.path.join(out, 'summary.json'), 'w') as f:
-    json.dump(summary, f, indent=1, default=_jsonable)
+    json.dump(summary, f, indent=1, default=plain)
   print(f'[done] summary, checkpoints and plots in {out}')
   return 0
 
@@ -481,12 +482,3 @@ def _fmt(x) -> str:
   return 'n/a' if x is None else f'{x:.3g}'
 
 
-def _jsonable(x):
-  import numpy as np
-  if isinstance(x, (np.generic,)):
-    return x.item()
-  if isinstance(x, np.ndarray):
-    return x.tolist()
-  if isinstance(x, tuple):
-    return list(x)
-  return x

@@ -618,10 +618,7 @@ def fit_outcome(history: dict[str, Any]) -> dict[str, Any]:
     epoch a resumed fit went on after, else None: a resumed fit's wall time
     counts only the epochs of its own process).
   """
-  def plain(x):
-    if isinstance(x, (np.ndarray, np.generic, jax.Array)):
-      return np.asarray(x).tolist()
-    return list(x) if isinstance(x, tuple) else x
+  from zsl_jax.jsonio import plain
   return {k: plain(history.get(k)) for k in (
       'best_epoch', 'best_val', 'monitor', 'stop_reason', 'epochs_run',
       'resumed_from')}

@@ -31,13 +31,17 @@ The models are fitted once per (robot, seed) and cached in --model-dir
 a sweep fits each once: ``--prepare`` does only that for the model of
 ``--option`` (the single model, or the ensemble for any other option) and
 records the fit times, the open-loop errors and the disagreement scale, so
-that no option's command pays for a fit. ``--time-fit`` times a K-member fit against one fit
-(seconds per epoch after the compiling first). ``--summary DIR`` builds the
-table (mean ± std over seeds) from the JSON files.
+that no option's command pays for a fit. ``--ppo-seed N`` trains PPO again
+on the same fitted model (and evaluates from the same starts).
+``--time-fit`` times a K-member fit against one fit (seconds per epoch after
+the compiling first). ``--summary DIR`` builds the table from the JSON
+files: one row per label, mean ± std over its runs (every fit seed and PPO
+seed).
 
   python benchmarks/transfer.py --robot halfcheetah --prepare --option single --seed 0
   python benchmarks/transfer.py --robot halfcheetah --prepare --option mean --seed 0
   python benchmarks/transfer.py --robot halfcheetah --option episode --seed 0
+  python benchmarks/transfer.py --robot halfcheetah --option penalty --seed 0 --ppo-seed 11
   python benchmarks/transfer.py --robot halfcheetah --time-fit --time-members 1,5,10
   python benchmarks/transfer.py --summary runs/transfer/results --out table.md
   python benchmarks/transfer.py --tiny --option step      # CPU smoke run
@@ -226,6 +230,8 @@ def ppo_config(args):
     c = cfg.ppo_config(args.robot, seed=args.seed)
   if args.steps:
     c = c.replace(num_timesteps=args.steps)
+  if args.ppo_seed is not None:
+    c = c.replace(seed=args.ppo_seed)
   c = c.replace(**cfg.parse_overrides(args.ppo))
   c.validate()
   return c
@@ -259,7 +265,8 @@ def run_transfer(args) -> dict[str, Any]:
   return {
       'kind': 'transfer', 'robot': args.robot, 'task': args.task,
       'option': args.option, 'label': args.label or args.option,
-      'seed': int(args.seed), 'tiny': bool(args.tiny), 'data': data_path,
+      'seed': int(args.seed), 'ppo_seed': int(ppo.seed),
+      'tiny': bool(args.tiny), 'data': data_path,
       'action_correlation': np.asarray(args.action_correlation).tolist(),
       'train_tuples': int(train.num_tuples), 'members': int(members),
       'bootstrap': bool(fit_record['bootstrap']),
@@ -347,8 +354,26 @@ def _fmt(m, s, pct: bool = False) -> str:
   return f'{m:.4g} ± {s:.2g}'
 
 
+def _ppo_seed(record: dict[str, Any]) -> int:
+  """PPO's seed of a record (older records keep it only in ppo_config)."""
+  return int(record.get('ppo_seed',
+                        record.get('ppo_config', {}).get('seed',
+                                                         record['seed'])))
+
+
+def _group_label(record: dict[str, Any]) -> str:
+  """The table row of a record: its label, less an ``_ppoN`` suffix that
+  names its PPO seed (the ``--ppo=seed=N --label X_ppoN`` runs made before
+  --ppo-seed are runs of X like --ppo-seed's)."""
+  label, suffix = record['label'], f'_ppo{_ppo_seed(record)}'
+  if label.endswith(suffix) and len(label) > len(suffix):
+    return label[:-len(suffix)]
+  return label
+
+
 def summarize(folder: str) -> dict[str, Any]:
-  """Groups the transfer JSON files of a folder by (robot, task, label)."""
+  """Groups the transfer JSON files of a folder by (robot, task, label);
+  a row's mean ± std runs over every fit seed and PPO seed in it."""
   groups: dict[tuple, list] = defaultdict(list)
   timings = []
   for path in sorted(glob.glob(os.path.join(folder, '*.json'))):
@@ -360,14 +385,15 @@ def summarize(folder: str) -> dict[str, Any]:
     if not isinstance(d, dict):
       continue
     if d.get('kind') == 'transfer':
-      groups[(d['robot'], d['task'], d['label'])].append(d)
+      groups[(d['robot'], d['task'], _group_label(d))].append(d)
     elif d.get('kind') == 'time_fit':
       timings.append(d)
   rows = []
   for (robot, task, label), runs in sorted(groups.items()):
     row = {'robot': robot, 'task': task, 'label': label,
            'option': runs[0]['option'], 'members': runs[0]['members'],
-           'seeds': sorted(r['seed'] for r in runs),
+           'seeds': sorted({r['seed'] for r in runs}),  # fit seeds
+           'runs': sorted([r['seed'], _ppo_seed(r)] for r in runs),
            'model_env_options': runs[0]['model_env_options']}
     for r in runs:  # the model's error along the policy's real path
       r['replay_10'] = (r.get('eval', {}).get('replay', {}).get('mse', {})
@@ -383,9 +409,10 @@ def summarize(folder: str) -> dict[str, Any]:
             if r['option'] == 'single' and r['label'] == 'single'}
   for r in rows:
     base = single.get((r['robot'], r['task']))
+    # A ratio to a baseline that stood still or went backwards says nothing.
     r['distance_over_single'] = (
         r['distance'] / base['distance'] if base and base['distance'] and
-        r['distance'] is not None else None)
+        base['distance'] > 0 and r['distance'] is not None else None)
     checks = {'gap': r['transfer_gap'] is not None and
               r['transfer_gap'] <= GAP_TARGET}
     if base is not None and r is not base:
@@ -401,7 +428,7 @@ def summarize(folder: str) -> dict[str, Any]:
 
 def table(summary: dict[str, Any]) -> str:
   lines = [
-      '| robot | option | K | seeds | MJX return | distance (m) | model '
+      '| robot | option | K | runs (fits) | MJX return | distance (m) | model '
       'predicted | transfer gap | disagreement | replay error at 10 | '
       'distance / single | targets |',
       '|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|']
@@ -411,7 +438,7 @@ def table(summary: dict[str, Any]) -> str:
                         for k, v in r['targets'].items())
     lines.append(
         f'| {r["robot"]} | {r["label"]} | {r["members"]} | '
-        f'{len(r["seeds"])} | {_fmt(r["mjx_return"], r["mjx_return_std"])} | '
+        f'{len(r["runs"])} ({len(r["seeds"])}) | {_fmt(r["mjx_return"], r["mjx_return_std"])} | '
         f'{_fmt(r["distance"], r["distance_std"])} | '
         f'{_fmt(r["model_predicted_return"], r["model_predicted_return_std"])}'
         f' | {_fmt(r["transfer_gap"], r["transfer_gap_std"], pct=True)} | '
@@ -456,7 +483,11 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--label', default=None,
                  help='name of this setting in the table (default: option)')
   p.add_argument('--seed', type=int, default=0,
-                 help='model fit, PPO and evaluation seed')
+                 help='model fit and evaluation seed (and PPO\'s, unless '
+                 '--ppo-seed)')
+  p.add_argument('--ppo-seed', type=int, default=None,
+                 help='PPO\'s seed on the same fitted model and evaluation '
+                 'starts; the summary counts it as another run of --label')
   p.add_argument('--members', type=int, default=None,
                  help='ensemble size K (default 5; 3 with --tiny)')
   p.add_argument('--bootstrap', action='store_true',
@@ -531,6 +562,21 @@ def use_compilation_cache() -> None:
     enable_compilation_cache()
 
 
+def result_name(args: argparse.Namespace) -> str:
+  """The JSON file of a command: one per configuration, fit seed and PPO
+  seed, so that a rerun skips it."""
+  tiny = '_tiny' if args.tiny else ''
+  if args.prepare:
+    members = 1 if args.option == 'single' else args.members
+    model = model_name(members, args.bootstrap, args.seed, data_tag(args))
+    return f'prepare_{args.robot}_{model}{tiny}.json'
+  if args.time_fit:
+    return f'time_fit_{args.robot}{tiny}.json'
+  ppo = '' if args.ppo_seed is None else f'_ppo{args.ppo_seed}'
+  return (f'transfer_{args.robot}_{args.task}_{args.label or args.option}'
+          f'{ppo}_s{args.seed}{tiny}.json')
+
+
 def main(argv=None) -> dict[str, Any]:
   args = parse(argv)
   if args.summary:
@@ -545,17 +591,7 @@ def main(argv=None) -> dict[str, Any]:
       write_json(args.json, summary)
     return summary
   use_compilation_cache()
-  tiny = '_tiny' if args.tiny else ''
-  if args.prepare:
-    members = 1 if args.option == 'single' else args.members
-    model = model_name(members, args.bootstrap, args.seed, data_tag(args))
-    name = f'prepare_{args.robot}_{model}{tiny}.json'
-  elif args.time_fit:
-    name = f'time_fit_{args.robot}{tiny}.json'
-  else:
-    name = (f'transfer_{args.robot}_{args.task}_{args.label or args.option}'
-            f'_s{args.seed}{tiny}.json')
-  path = os.path.join(args.out_dir, name)
+  path = os.path.join(args.out_dir, result_name(args))
   if os.path.exists(path) and not args.force:
     print(f'{path} exists: skipped', file=sys.stderr)
     with open(path) as f:

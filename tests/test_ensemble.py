@@ -572,23 +572,48 @@ def test_transfer_benchmark_tiny(tmp_path):
 def test_transfer_summary(tmp_path):
   bench = _transfer_module()
 
-  def run(label, seed, ret, dist, pred, option=None):
-    rec = {'kind': 'transfer', 'robot': 'halfcheetah', 'task': 'walk',
+  def run(label, seed, ret, dist, pred, option=None, ppo_seed=None,
+          robot='halfcheetah'):
+    rec = {'kind': 'transfer', 'robot': robot, 'task': 'walk',
            'label': label, 'option': option or label, 'seed': seed,
            'members': 1 if label == 'single' else 5, 'mjx_return': ret,
            'distance': dist, 'model_predicted_return': pred,
            'transfer_gap': abs(pred - ret) / abs(ret), 'random_return': 0.0,
            'model_disagreement': None, 'model_env_options': {},
-           'eval': {'replay': {'mse': {'10': 0.1 * (seed + 1)}}}}
-    bench.write_json(str(tmp_path / f'{label}_{seed}.json'), rec)
+           'eval': {'replay': {'mse': {'10': 0.1 * (seed + 1)}}},
+           'ppo_config': {'seed': seed if ppo_seed is None else ppo_seed}}
+    if ppo_seed is not None and label.startswith('new'):
+      rec['ppo_seed'] = ppo_seed  # what --ppo-seed records
+    bench.write_json(str(tmp_path / f'{robot}_{label}_{seed}_{ppo_seed}.json'),
+                     rec)
 
   for s in range(3):
     run('single', s, 10.0 + s, 1.0, 30.0)
     run('episode', s, 30.0, 2.5, 32.0)
   run('single_short', 0, 5.0, 4.0, 9.0, option='single')  # a variant
+  # PPO seeds on fit seed 0: --ppo-seed's records and the older labels
+  # that name the seed (X_ppoN with ppo_config.seed N) are runs of X; a
+  # label whose suffix is not its PPO seed stays a row of its own.
+  run('new', 0, 20.0, 2.0, 25.0, option='penalty', ppo_seed=11)
+  run('new', 0, 40.0, 4.0, 45.0, option='penalty', ppo_seed=12)
+  run('new_ppo13', 0, 60.0, 6.0, 65.0, option='penalty', ppo_seed=13)
+  run('new_ppo5', 0, 1.0, 1.0, 1.0, option='penalty')
+  # A baseline that went backwards: no distance ratio.
+  run('single', 0, -5.0, -0.5, 30.0, robot='ant')
+  run('episode', 0, 5.0, 0.5, 30.0, robot='ant')
   summary = bench.main(['--summary', str(tmp_path), '--out',
                         str(tmp_path / 't.md')])
-  rows = {r['label']: r for r in summary['rows']}
+  ant = {r['label']: r for r in summary['rows'] if r['robot'] == 'ant'}
+  assert ant['episode']['distance_over_single'] is None
+  # (the 2x target needs a baseline that walked: not met, not divided)
+  assert ant['episode']['targets'] == {'gap': False, 'not_worse': True,
+                                       'distance_2x': False}
+  rows = {r['label']: r for r in summary['rows'] if r['robot'] != 'ant'}
+  assert rows['new']['runs'] == [[0, 11], [0, 12], [0, 13]]
+  assert rows['new']['seeds'] == [0]
+  assert rows['new']['mjx_return'] == pytest.approx(40.0)
+  assert rows['new']['mjx_return_std'] == pytest.approx(20.0)
+  assert rows['new_ppo5']['runs'] == [[0, 0]]
   assert rows['single']['mjx_return'] == pytest.approx(11.0)
   assert rows['single']['mjx_return_std'] == pytest.approx(1.0)
   assert rows['single']['replay_10'] == pytest.approx(0.2)
@@ -598,4 +623,14 @@ def test_transfer_summary(tmp_path):
                                         'distance_2x': True}
   assert rows['single']['targets'] == {'gap': False}
   text = (tmp_path / 't.md').read_text()
-  assert '| halfcheetah | episode | 5 | 3 |' in text
+  assert '| halfcheetah | episode | 5 | 3 (3) |' in text
+  assert '| halfcheetah | new | 5 | 3 (1) |' in text
+  # --ppo-seed: PPO's seed and its own file; the evaluation keeps --seed.
+  args = bench.parse(['--tiny', '--option', 'penalty', '--seed', '1',
+                      '--ppo-seed', '11'])
+  assert bench.ppo_config(args).seed == 11
+  assert bench.result_name(args) == \
+      'transfer_halfcheetah_walk_penalty_ppo11_s1_tiny.json'
+  assert bench.ppo_config(bench.parse(['--tiny', '--seed', '1'])).seed == 1
+  assert bench.result_name(bench.parse(['--seed', '1'])) == \
+      'transfer_halfcheetah_walk_single_s1.json'

@@ -8,6 +8,8 @@
 # (skipped when it exists), the table at the end.
 #   ROBOTS="hopper halfcheetah" OPTIONS="single threshold" bash benchmarks/gpu/transfer.sh
 # An option NAME:FLAGS adds flags to it, e.g. "single:--ppo=episode_length=100".
+# PPO_SEEDS="11 12" trains each option again with those PPO seeds on the same
+# fitted models (transfer.py --ppo-seed; the table's rows average them).
 source "$(dirname "$0")/common.sh"
 ROBOTS=${ROBOTS:-hopper halfcheetah ant}
 OPTIONS=${OPTIONS:-single single:--action-correlation=0,0.9 threshold dataset_starts}
@@ -15,14 +17,17 @@ SEED=${SEED:-0}
 X=(--fit-epochs ${FIT_EPOCHS:-40}); [ "${TINY:-0}" = 1 ] && X=(--tiny)
 W=$O/work
 tx() { timeout $(left) python3 $R/benchmarks/transfer.py --work-dir $W --seed $SEED "${X[@]}" "$@"; }
-option() {  # robot spec
-  local r=$1 spec=$2 o=${2%%:*} flags=() label=() name
+option() {  # robot spec: the option with PPO's seed SEED, then each of PPO_SEEDS
+  local r=$1 spec=$2 o=${2%%:*} flags=() label=() name p
   name=$(echo "${spec//--/}" | tr -c 'a-zA-Z0-9_\n' '_')
   if [ "$o" != "$spec" ]; then
     flags=(${spec#*:}); label=(--label $name)
     flags=("${flags[@]/=/ }")  # --ppo=episode_length=100 -> --ppo episode_length=100
   fi
   tx --robot $r --option $o "${label[@]}" ${flags[@]} > $O/${r}_$name.log 2>&1
+  for p in ${PPO_SEEDS:-}; do
+    tx --robot $r --option $o "${label[@]}" ${flags[@]} --ppo-seed $p > $O/${r}_${name}_ppo$p.log 2>&1
+  done
 }
 for r in $ROBOTS; do
   (

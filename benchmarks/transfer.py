@@ -237,6 +237,20 @@ def ppo_config(args):
   return c
 
 
+def penalised_forecast(record: dict[str, Any]) -> float | None:
+  """The model's forecast less the penalty along the forecast's own path:
+  return_mean - c x (mean disagreement per counted step) x (mean length),
+  i.e. the mean over episodes of sum_t (r_t - c d_t), what the penalised
+  objective PPO optimised gives the policy from the MJX evaluation's starts.
+  None without a penalty."""
+  c = (record.get('model_env_options') or {}).get('disagreement_penalty')
+  model = (record.get('eval') or {}).get('model') or {}
+  if not c or model.get('disagreement_mean') is None:
+    return None
+  return float(model['return_mean'] - c * model['disagreement_mean'] *
+               model['length_mean'])
+
+
 def run_transfer(args) -> dict[str, Any]:
   """Fit (cached) -> PPO in the model env -> MJX evaluation; a JSON record."""
   from zsl_jax.policy.evaluate import evaluate, json_summary
@@ -262,6 +276,7 @@ def run_transfer(args) -> dict[str, Any]:
   eval_s = time.perf_counter() - t0
   real, pred = res['policy']['return_mean'], res['model']['return_mean']
   last = hist[-1] if hist else {}
+  penalised = penalised_forecast({'model_env_options': opts, 'eval': res})
   return {
       'kind': 'transfer', 'robot': args.robot, 'task': args.task,
       'option': args.option, 'label': args.label or args.option,
@@ -282,6 +297,11 @@ def run_transfer(args) -> dict[str, Any]:
       'model_predicted_distance': res['model']['distance_mean'],
       'transfer_gap': abs(pred - real) / abs(real) if real else None,
       'transfer_gap_signed': pred - real,
+      # With a penalty: the penalised forecast and its gap (MOPO's bound
+      # holds where it comes out at or below the MJX return).
+      'model_penalised_return': penalised,
+      'transfer_gap_penalised': (abs(penalised - real) / abs(real)
+                                 if penalised is not None and real else None),
       'model_disagreement': res['model'].get('disagreement_mean'),
       # What PPO optimised (penalised, halted) at its last evaluation.
       'model_objective_return': finite(last.get('eval/episode_reward')),
@@ -398,10 +418,22 @@ def summarize(folder: str) -> dict[str, Any]:
     for r in runs:  # the model's error along the policy's real path
       r['replay_10'] = (r.get('eval', {}).get('replay', {}).get('mse', {})
                         .get('10'))
+      # Derived here too, for the records written before they kept it.
+      r['model_penalised_return'] = penalised_forecast(r)
+      r['transfer_gap_penalised'] = (
+          abs(r['model_penalised_return'] - r['mjx_return']) /
+          abs(r['mjx_return']) if r['model_penalised_return'] is not None
+          and r['mjx_return'] else None)
     for k in ('mjx_return', 'distance', 'model_predicted_return',
               'transfer_gap', 'model_disagreement', 'random_return',
-              'replay_10'):
+              'replay_10', 'model_penalised_return',
+              'transfer_gap_penalised'):
       row[k], row[k + '_std'] = _mean_std([r.get(k) for r in runs])
+    penalised = [r for r in runs if r['model_penalised_return'] is not None]
+    # How many runs' penalised forecast stayed at or below the MJX return.
+    row['penalised_below_mjx'] = (
+        [sum(r['model_penalised_return'] <= r['mjx_return']
+             for r in penalised), len(penalised)] if penalised else None)
     rows.append(row)
   # The baseline is the plain single model (label 'single'), not a variant
   # of it such as a shorter horizon.
@@ -429,11 +461,16 @@ def summarize(folder: str) -> dict[str, Any]:
 def table(summary: dict[str, Any]) -> str:
   lines = [
       '| robot | option | K | runs (fits) | MJX return | distance (m) | model '
-      'predicted | transfer gap | disagreement | replay error at 10 | '
-      'distance / single | targets |',
-      '|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|']
+      'predicted | transfer gap | penalised forecast (≤ MJX) | its gap | '
+      'disagreement | replay error at 10 | distance / single | targets |',
+      '|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|']
   for r in summary['rows']:
     ratio = r['distance_over_single']
+    below = r['penalised_below_mjx']
+    penalised = _fmt(r['model_penalised_return'],
+                     r['model_penalised_return_std'])
+    if below:
+      penalised += f' ({below[0]}/{below[1]})'
     targets = ', '.join(f'{k} {"yes" if v else "no"}'
                         for k, v in r['targets'].items())
     lines.append(
@@ -442,6 +479,8 @@ def table(summary: dict[str, Any]) -> str:
         f'{_fmt(r["distance"], r["distance_std"])} | '
         f'{_fmt(r["model_predicted_return"], r["model_predicted_return_std"])}'
         f' | {_fmt(r["transfer_gap"], r["transfer_gap_std"], pct=True)} | '
+        f'{penalised} | '
+        f'{_fmt(r["transfer_gap_penalised"], r["transfer_gap_penalised_std"], pct=True)} | '
         f'{_fmt(r["model_disagreement"], r["model_disagreement_std"])} | '
         f'{_fmt(r["replay_10"], r["replay_10_std"])} | '
         f'{"n/a" if ratio is None else f"{ratio:.2f}"} | {targets} |')

@@ -553,6 +553,16 @@ def test_transfer_benchmark_tiny(tmp_path):
                                   written['mjx_return']) /
                               abs(written['mjx_return']))
   assert written['model_steps'] > 0 and not written['fit']['cached']
+  # The penalised forecast: the forecast less 0.5 x the disagreement summed
+  # along its own episodes.
+  model = written['eval']['model']
+  assert written['model_penalised_return'] == pytest.approx(
+      model['return_mean'] - 0.5 * model['disagreement_mean'] *
+      model['length_mean'])
+  assert written['model_penalised_return'] < written['model_predicted_return']
+  assert written['transfer_gap_penalised'] == pytest.approx(
+      abs(written['model_penalised_return'] - written['mjx_return']) /
+      abs(written['mjx_return']))
   # The same configuration again is skipped; the fitted model is cached
   # (--prepare of an ensemble option finds it), the single one is not yet.
   assert bench.main(argv)['skipped']
@@ -584,6 +594,10 @@ def test_transfer_summary(tmp_path):
            'ppo_config': {'seed': seed if ppo_seed is None else ppo_seed}}
     if ppo_seed is not None and label.startswith('new'):
       rec['ppo_seed'] = ppo_seed  # what --ppo-seed records
+    if option == 'penalty':  # c = 2, disagreement 0.5 over 10 steps: -10
+      rec['model_env_options'] = {'disagreement_penalty': 2.0}
+      rec['eval']['model'] = {'return_mean': pred, 'disagreement_mean': 0.5,
+                              'length_mean': 10.0}
     bench.write_json(str(tmp_path / f'{robot}_{label}_{seed}_{ppo_seed}.json'),
                      rec)
 
@@ -614,6 +628,13 @@ def test_transfer_summary(tmp_path):
   assert rows['new']['mjx_return'] == pytest.approx(40.0)
   assert rows['new']['mjx_return_std'] == pytest.approx(20.0)
   assert rows['new_ppo5']['runs'] == [[0, 0]]
+  # Penalised forecasts 15, 35, 55 against MJX 20, 40, 60: all below it.
+  assert rows['new']['model_penalised_return'] == pytest.approx(35.0)
+  assert rows['new']['penalised_below_mjx'] == [3, 3]
+  assert rows['new']['transfer_gap_penalised'] == pytest.approx(
+      (5 / 20 + 5 / 40 + 5 / 60) / 3)
+  assert rows['new_ppo5']['penalised_below_mjx'] == [1, 1]  # 1 - 10 vs 1
+  assert rows['single']['penalised_below_mjx'] is None
   assert rows['single']['mjx_return'] == pytest.approx(11.0)
   assert rows['single']['mjx_return_std'] == pytest.approx(1.0)
   assert rows['single']['replay_10'] == pytest.approx(0.2)
@@ -625,6 +646,7 @@ def test_transfer_summary(tmp_path):
   text = (tmp_path / 't.md').read_text()
   assert '| halfcheetah | episode | 5 | 3 (3) |' in text
   assert '| halfcheetah | new | 5 | 3 (1) |' in text
+  assert '35 ± 20 (3/3) | 15.3 ± 8.7 % |' in text
   # --ppo-seed: PPO's seed and its own file; the evaluation keeps --seed.
   args = bench.parse(['--tiny', '--option', 'penalty', '--seed', '1',
                       '--ppo-seed', '11'])

@@ -34,9 +34,10 @@ records the fit times, the open-loop errors and the disagreement scale, so
 that no option's command pays for a fit. ``--ppo-seed N`` trains PPO again
 on the same fitted model (and evaluates from the same starts).
 ``--time-fit`` times a K-member fit against one fit (seconds per epoch after
-the compiling first). ``--summary DIR`` builds the table from the JSON
-files: one row per label, mean ± std over its runs (every fit seed and PPO
-seed).
+the compiling first). ``--summary DIR [DIR ...]`` builds the table from
+the JSON files of those folders: one row per label, mean ± std over its
+runs (every fit seed and PPO seed; runs of a label whose settings differ
+stay rows apart).
 
   python benchmarks/transfer.py --robot halfcheetah --prepare --option single --seed 0
   python benchmarks/transfer.py --robot halfcheetah --prepare --option mean --seed 0
@@ -391,12 +392,46 @@ def _group_label(record: dict[str, Any]) -> str:
   return label
 
 
-def summarize(folder: str) -> dict[str, Any]:
-  """Groups the transfer JSON files of a folder by (robot, task, label);
-  a row's mean ± std runs over every fit seed and PPO seed in it."""
+def _settings(record: dict[str, Any]) -> dict[str, Any]:
+  """What a run's figures depend on besides its seeds: K, the model env's
+  options (a calibrated threshold's value differs per fit, so only whether
+  there is one), the action correlation and PPO's settings."""
+  opts = dict(record.get('model_env_options') or {})
+  if opts.get('disagreement_threshold') is not None:
+    opts['disagreement_threshold'] = 'set'
+  out = {'members': record.get('members'),
+         'action_correlation': record.get('action_correlation')}
+  out.update({f'model_env.{k}': v for k, v in opts.items()})
+  out.update({f'ppo.{k}': v for k, v in
+              (record.get('ppo_config') or {}).items() if k != 'seed'})
+  return out
+
+
+def _split_by_settings(label: str, runs: list) -> list[tuple[str, list]]:
+  """A label's runs, split where their settings differ (a default that
+  changed between runs must not average two configurations); each part's
+  label names the settings that tell it apart."""
+  parts: dict[str, list] = {}
+  sets = [_settings(r) for r in runs]
+  keys = sorted({k for st in sets for k in st})
+  differ = [k for k in keys if len({json.dumps(st.get(k), sort_keys=True)
+                                    for st in sets}) > 1]
+  for r, st in zip(runs, sets):
+    name = label if not differ else label + ' [' + ', '.join(
+        f'{k.split(".")[-1]}={st.get(k)}' for k in differ) + ']'
+    parts.setdefault(name, []).append(r)
+  return list(parts.items())
+
+
+def summarize(folders: str | list[str]) -> dict[str, Any]:
+  """Groups the transfer JSON files of one or more folders by (robot,
+  task, label); a row's mean ± std runs over every fit seed and PPO seed in
+  it. Runs of one label whose settings differ become rows of their own."""
+  folders = [folders] if isinstance(folders, str) else list(folders)
   groups: dict[tuple, list] = defaultdict(list)
   timings = []
-  for path in sorted(glob.glob(os.path.join(folder, '*.json'))):
+  paths = sorted(p for f in folders for p in glob.glob(os.path.join(f, '*.json')))
+  for path in paths:
     try:
       with open(path) as f:
         d = json.load(f)
@@ -409,7 +444,10 @@ def summarize(folder: str) -> dict[str, Any]:
     elif d.get('kind') == 'time_fit':
       timings.append(d)
   rows = []
-  for (robot, task, label), runs in sorted(groups.items()):
+  split = [(robot, task, name, part)
+           for (robot, task, label), runs in sorted(groups.items())
+           for name, part in _split_by_settings(label, runs)]
+  for robot, task, label, runs in split:
     row = {'robot': robot, 'task': task, 'label': label,
            'option': runs[0]['option'], 'members': runs[0]['members'],
            'seeds': sorted({r['seed'] for r in runs}),  # fit seeds
@@ -576,8 +614,8 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--time-members', type=_int_list, default=None,
                  help='K values for --time-fit (default: --members)')
   p.add_argument('--time-epochs', type=int, default=5)
-  p.add_argument('--summary', default=None, metavar='DIR',
-                 help='build the table from DIR\'s JSON files')
+  p.add_argument('--summary', default=None, nargs='+', metavar='DIR',
+                 help='build the table from the JSON files of these folders')
   p.add_argument('--out', default=None, help='the table (markdown) here')
   p.add_argument('--json', default=None, help='the summary JSON here')
   p.add_argument('--force', action='store_true', help='redo a result file')

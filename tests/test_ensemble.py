@@ -656,3 +656,41 @@ def test_transfer_summary(tmp_path):
   assert bench.ppo_config(bench.parse(['--tiny', '--seed', '1'])).seed == 1
   assert bench.result_name(bench.parse(['--seed', '1'])) == \
       'transfer_halfcheetah_walk_single_s1.json'
+
+
+def test_transfer_summary_folders_and_settings(tmp_path):
+  """--summary reads several folders; runs of one label whose settings
+  differ (a default that changed between sessions) are not averaged."""
+  bench = _transfer_module()
+
+  def run(folder, label, seed, penalty, ret):
+    rec = {'kind': 'transfer', 'robot': 'hopper', 'task': 'walk',
+           'label': label, 'option': label, 'seed': seed, 'members': 3,
+           'mjx_return': ret, 'distance': 1.0, 'model_predicted_return': ret,
+           'transfer_gap': 0.0, 'random_return': 0.0,
+           'model_disagreement': 0.1, 'eval': {},
+           'model_env_options': {'member': 'mean',
+                                 'disagreement_penalty': penalty},
+           'ppo_config': {'seed': seed, 'episode_length': 200}}
+    (tmp_path / folder).mkdir(exist_ok=True)
+    bench.write_json(str(tmp_path / folder / f'{label}_{seed}.json'), rec)
+
+  run('a', 'penalty', 0, 1.0, 10.0)
+  run('b', 'penalty', 1, 10.0, 20.0)
+  run('b', 'penalty', 2, 10.0, 40.0)
+  # A calibrated threshold differs per fit: the same setting.
+  for seed, t in ((0, 0.2), (1, 0.3)):
+    run('a', 'threshold', seed, 0.0, 5.0)
+    path = tmp_path / 'a' / f'threshold_{seed}.json'
+    rec = json.loads(path.read_text())
+    rec['model_env_options']['disagreement_threshold'] = t
+    path.write_text(json.dumps(rec))
+  summary = bench.main(['--summary', str(tmp_path / 'a'), str(tmp_path / 'b')])
+  rows = {r['label']: r for r in summary['rows']}
+  assert set(rows) == {'penalty [disagreement_penalty=1.0]',
+                       'penalty [disagreement_penalty=10.0]', 'threshold'}
+  assert rows['penalty [disagreement_penalty=10.0]']['mjx_return'] == \
+      pytest.approx(30.0)
+  assert rows['threshold']['seeds'] == [0, 1]
+  only_b = bench.summarize(str(tmp_path / 'b'))
+  assert [r['label'] for r in only_b['rows']] == ['penalty']

@@ -42,7 +42,7 @@ stay rows apart).
   python benchmarks/transfer.py --robot halfcheetah --prepare --option single --seed 0
   python benchmarks/transfer.py --robot halfcheetah --prepare --option mean --seed 0
   python benchmarks/transfer.py --robot halfcheetah --option episode --seed 0
-  python benchmarks/transfer.py --robot halfcheetah --option penalty --seed 0 --ppo-seed 11
+  python benchmarks/transfer.py --robot halfcheetah --option penalty --ppo-seed 11
   python benchmarks/transfer.py --robot halfcheetah --time-fit --time-members 1,5,10
   python benchmarks/transfer.py --summary runs/transfer/results --out table.md
   python benchmarks/transfer.py --tiny --option step      # CPU smoke run
@@ -393,9 +393,11 @@ def _group_label(record: dict[str, Any]) -> str:
 
 
 def _settings(record: dict[str, Any]) -> dict[str, Any]:
-  """What a run's figures depend on besides its seeds: K, the model env's
-  options (a calibrated threshold's value differs per fit, so only whether
-  there is one), the action correlation and PPO's settings."""
+  """What a run's figures depend on besides its seeds: K, the model's and
+  the fit's settings, the model env's options (a calibrated threshold's
+  value differs per fit, so only whether there is one), the action
+  correlation and PPO's settings."""
+  fit = record.get('fit') or {}
   opts = dict(record.get('model_env_options') or {})
   if opts.get('disagreement_threshold') is not None:
     opts['disagreement_threshold'] = 'set'
@@ -404,6 +406,10 @@ def _settings(record: dict[str, Any]) -> dict[str, Any]:
   out.update({f'model_env.{k}': v for k, v in opts.items()})
   out.update({f'ppo.{k}': v for k, v in
               (record.get('ppo_config') or {}).items() if k != 'seed'})
+  out.update({f'model.{k}': v for k, v in
+              (fit.get('model_config') or {}).items()})
+  out.update({f'fit.{k}': v for k, v in
+              (fit.get('fit_config') or {}).items() if k != 'seed'})
   return out
 
 
@@ -430,7 +436,8 @@ def summarize(folders: str | list[str]) -> dict[str, Any]:
   folders = [folders] if isinstance(folders, str) else list(folders)
   groups: dict[tuple, list] = defaultdict(list)
   timings = []
-  paths = sorted(p for f in folders for p in glob.glob(os.path.join(f, '*.json')))
+  paths = sorted(p for f in folders
+                 for p in glob.glob(os.path.join(f, '*.json')))
   for path in paths:
     try:
       with open(path) as f:
@@ -509,16 +516,18 @@ def table(summary: dict[str, Any]) -> str:
                      r['model_penalised_return_std'])
     if below:
       penalised += f' ({below[0]}/{below[1]})'
+    penalised_gap = _fmt(r['transfer_gap_penalised'],
+                         r['transfer_gap_penalised_std'], pct=True)
     targets = ', '.join(f'{k} {"yes" if v else "no"}'
                         for k, v in r['targets'].items())
     lines.append(
         f'| {r["robot"]} | {r["label"]} | {r["members"]} | '
-        f'{len(r["runs"])} ({len(r["seeds"])}) | {_fmt(r["mjx_return"], r["mjx_return_std"])} | '
+        f'{len(r["runs"])} ({len(r["seeds"])}) | '
+        f'{_fmt(r["mjx_return"], r["mjx_return_std"])} | '
         f'{_fmt(r["distance"], r["distance_std"])} | '
         f'{_fmt(r["model_predicted_return"], r["model_predicted_return_std"])}'
         f' | {_fmt(r["transfer_gap"], r["transfer_gap_std"], pct=True)} | '
-        f'{penalised} | '
-        f'{_fmt(r["transfer_gap_penalised"], r["transfer_gap_penalised_std"], pct=True)} | '
+        f'{penalised} | {penalised_gap} | '
         f'{_fmt(r["model_disagreement"], r["model_disagreement_std"])} | '
         f'{_fmt(r["replay_10"], r["replay_10_std"])} | '
         f'{"n/a" if ratio is None else f"{ratio:.2f}"} | {targets} |')

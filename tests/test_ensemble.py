@@ -671,7 +671,9 @@ def test_transfer_summary_folders_and_settings(tmp_path):
            'model_disagreement': 0.1, 'eval': {},
            'model_env_options': {'member': 'mean',
                                  'disagreement_penalty': penalty},
-           'ppo_config': {'seed': seed, 'episode_length': 200}}
+           'ppo_config': {'seed': seed, 'episode_length': 200},
+           'fit': {'fit_config': {'seed': seed, 'max_epochs': 12},
+                   'model_config': {'hidden_size': 256}}}
     (tmp_path / folder).mkdir(exist_ok=True)
     bench.write_json(str(tmp_path / folder / f'{label}_{seed}.json'), rec)
 
@@ -694,3 +696,11 @@ def test_transfer_summary_folders_and_settings(tmp_path):
   assert rows['threshold']['seeds'] == [0, 1]
   only_b = bench.summarize(str(tmp_path / 'b'))
   assert [r['label'] for r in only_b['rows']] == ['penalty']
+  # Nor does a fit of another size pool with them.
+  path = tmp_path / 'b' / 'penalty_2.json'
+  rec = json.loads(path.read_text())
+  rec['fit']['model_config']['hidden_size'] = 128
+  path.write_text(json.dumps(rec))
+  rows = bench.summarize(str(tmp_path / 'b'))['rows']
+  labels = sorted(r['label'] for r in rows)
+  assert labels == ['penalty [hidden_size=128]', 'penalty [hidden_size=256]']

@@ -238,6 +238,14 @@ def ppo_config(args):
   return c
 
 
+def relative_gap(forecast: float | None, real: float) -> float | None:
+  """|forecast - real| / |real|: the issue's transfer gap (None where
+  either is missing or the real return is 0)."""
+  if forecast is None or not real:
+    return None
+  return abs(forecast - real) / abs(real)
+
+
 def penalised_forecast(record: dict[str, Any]) -> float | None:
   """The model's forecast less the penalty along the forecast's own path:
   return_mean - c x (mean disagreement per counted step) x (mean length),
@@ -296,13 +304,12 @@ def run_transfer(args) -> dict[str, Any]:
       'random_distance': res['random']['distance_mean'],
       'model_predicted_return': pred,
       'model_predicted_distance': res['model']['distance_mean'],
-      'transfer_gap': abs(pred - real) / abs(real) if real else None,
+      'transfer_gap': relative_gap(pred, real),
       'transfer_gap_signed': pred - real,
       # With a penalty: the penalised forecast and its gap (MOPO's bound
       # holds where it comes out at or below the MJX return).
       'model_penalised_return': penalised,
-      'transfer_gap_penalised': (abs(penalised - real) / abs(real)
-                                 if penalised is not None and real else None),
+      'transfer_gap_penalised': relative_gap(penalised, real),
       'model_disagreement': res['model'].get('disagreement_mean'),
       # What PPO optimised (penalised, halted) at its last evaluation.
       'model_objective_return': finite(last.get('eval/episode_reward')),
@@ -465,10 +472,8 @@ def summarize(folders: str | list[str]) -> dict[str, Any]:
                         .get('10'))
       # Derived here too, for the records written before they kept it.
       r['model_penalised_return'] = penalised_forecast(r)
-      r['transfer_gap_penalised'] = (
-          abs(r['model_penalised_return'] - r['mjx_return']) /
-          abs(r['mjx_return']) if r['model_penalised_return'] is not None
-          and r['mjx_return'] else None)
+      r['transfer_gap_penalised'] = relative_gap(
+          r['model_penalised_return'], r['mjx_return'])
     for k in ('mjx_return', 'distance', 'model_predicted_return',
               'transfer_gap', 'model_disagreement', 'random_return',
               'replay_10', 'model_penalised_return',

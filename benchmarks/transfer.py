@@ -246,14 +246,22 @@ def relative_gap(forecast: float | None, real: float) -> float | None:
   return abs(forecast - real) / abs(real)
 
 
-def penalised_forecast(record: dict[str, Any]) -> float | None:
+def penalised_forecast(options: dict[str, Any] | None,
+                       model: dict[str, Any] | None) -> float | None:
   """The model's forecast less the penalty along the forecast's own path:
   return_mean - c x (mean disagreement per counted step) x (mean length),
   i.e. the mean over episodes of sum_t (r_t - c d_t), what the penalised
   objective PPO optimised gives the policy from the MJX evaluation's starts.
-  None without a penalty."""
-  c = (record.get('model_env_options') or {}).get('disagreement_penalty')
-  model = (record.get('eval') or {}).get('model') or {}
+
+  Args:
+    options: the run's model env options (c: ``disagreement_penalty``).
+    model: ``evaluate``'s 'model' figures of the run.
+
+  Returns:
+    The penalised forecast; None without a penalty.
+  """
+  c = (options or {}).get('disagreement_penalty')
+  model = model or {}
   if not c or model.get('disagreement_mean') is None:
     return None
   return float(model['return_mean'] - c * model['disagreement_mean'] *
@@ -285,7 +293,7 @@ def run_transfer(args) -> dict[str, Any]:
   eval_s = time.perf_counter() - t0
   real, pred = res['policy']['return_mean'], res['model']['return_mean']
   last = hist[-1] if hist else {}
-  penalised = penalised_forecast({'model_env_options': opts, 'eval': res})
+  penalised = penalised_forecast(opts, res['model'])
   return {
       'kind': 'transfer', 'robot': args.robot, 'task': args.task,
       'option': args.option, 'label': args.label or args.option,
@@ -471,7 +479,8 @@ def summarize(folders: str | list[str]) -> dict[str, Any]:
       r['replay_10'] = (r.get('eval', {}).get('replay', {}).get('mse', {})
                         .get('10'))
       # Derived here too, for the records written before they kept it.
-      r['model_penalised_return'] = penalised_forecast(r)
+      r['model_penalised_return'] = penalised_forecast(
+          r.get('model_env_options'), (r.get('eval') or {}).get('model'))
       r['transfer_gap_penalised'] = relative_gap(
           r['model_penalised_return'], r['mjx_return'])
     for k in ('mjx_return', 'distance', 'model_predicted_return',
@@ -501,8 +510,8 @@ def summarize(folders: str | list[str]) -> dict[str, Any]:
       checks['not_worse'] = (r['mjx_return'] is not None and
                              r['mjx_return'] >= base['mjx_return'])
       if r['robot'] in DISTANCE_TARGET:
+        # (no ratio, so not met, where the baseline did not go forward)
         checks['distance_2x'] = (r['distance_over_single'] is not None and
-                                 base['distance'] > 0 and
                                  r['distance_over_single'] >= 2.0)
     r['targets'] = checks
   return {'rows': rows, 'time_fit': timings}

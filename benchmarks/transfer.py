@@ -37,7 +37,7 @@ on the same fitted model (and evaluates from the same starts).
 the compiling first). ``--summary DIR [DIR ...]`` builds the table from
 the JSON files of those folders: one row per label, mean ± std over its
 runs (every fit seed and PPO seed; runs of a label whose settings differ
-stay rows apart).
+stay rows apart; ``--relabel OLD=NEW`` reads one label as another).
 
   python benchmarks/transfer.py --robot halfcheetah --prepare --option single --seed 0
   python benchmarks/transfer.py --robot halfcheetah --prepare --option mean --seed 0
@@ -444,11 +444,20 @@ def _split_by_settings(label: str, runs: list) -> list[tuple[str, list]]:
   return list(parts.items())
 
 
-def summarize(folders: str | list[str]) -> dict[str, Any]:
+def summarize(folders: str | list[str],
+              relabel: dict[str, str] | None = None) -> dict[str, Any]:
   """Groups the transfer JSON files of one or more folders by (robot,
   task, label); a row's mean ± std runs over every fit seed and PPO seed in
-  it. Runs of one label whose settings differ become rows of their own."""
+  it. Runs of one label whose settings differ become rows of their own.
+
+  Args:
+    folders: the folders of transfer JSON files.
+    relabel: ``{old: new}``, labels read as others (runs of one setting
+      named differently in two sessions pool; the files are not touched,
+      and differing settings still split the row).
+  """
   folders = [folders] if isinstance(folders, str) else list(folders)
+  relabel = relabel or {}
   groups: dict[tuple, list] = defaultdict(list)
   timings = []
   paths = sorted(p for f in folders
@@ -462,7 +471,8 @@ def summarize(folders: str | list[str]) -> dict[str, Any]:
     if not isinstance(d, dict):
       continue
     if d.get('kind') == 'transfer':
-      groups[(d['robot'], d['task'], _group_label(d))].append(d)
+      label = _group_label(d)
+      groups[(d['robot'], d['task'], relabel.get(label, label))].append(d)
     elif d.get('kind') == 'time_fit':
       timings.append(d)
   rows = []
@@ -574,6 +584,13 @@ def _int_list(text: str) -> list[int]:
   return out
 
 
+def _relabel(text: str) -> tuple[str, str]:
+  old, sep, new = text.partition('=')
+  if not sep or not old or not new:
+    raise argparse.ArgumentTypeError(f'want OLD=NEW, got {text!r}')
+  return old, new
+
+
 def parse(argv=None) -> argparse.Namespace:
   p = argparse.ArgumentParser(description=__doc__,
                               formatter_class=argparse.RawTextHelpFormatter)
@@ -639,6 +656,9 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--time-epochs', type=int, default=5)
   p.add_argument('--summary', default=None, nargs='+', metavar='DIR',
                  help='build the table from the JSON files of these folders')
+  p.add_argument('--relabel', type=_relabel, action='append', default=[],
+                 metavar='OLD=NEW', help='--summary: read label OLD as NEW '
+                 '(repeatable; pools runs of one setting named differently)')
   p.add_argument('--out', default=None, help='the table (markdown) here')
   p.add_argument('--json', default=None, help='the summary JSON here')
   p.add_argument('--force', action='store_true', help='redo a result file')
@@ -680,7 +700,7 @@ def result_name(args: argparse.Namespace) -> str:
 def main(argv=None) -> dict[str, Any]:
   args = parse(argv)
   if args.summary:
-    summary = summarize(args.summary)
+    summary = summarize(args.summary, dict(args.relabel))
     text = table(summary)
     print(text)
     if args.out:

@@ -704,3 +704,16 @@ def test_transfer_summary_folders_and_settings(tmp_path):
   rows = bench.summarize(str(tmp_path / 'b'))['rows']
   labels = sorted(r['label'] for r in rows)
   assert labels == ['penalty [hidden_size=128]', 'penalty [hidden_size=256]']
+  # --relabel pools one setting named two ways; settings still split it.
+  rec['fit']['model_config']['hidden_size'] = 256
+  path.write_text(json.dumps(rec))
+  run('a', 'penalty10', 3, 10.0, 60.0)
+  summary = bench.main(['--summary', str(tmp_path / 'a'), str(tmp_path / 'b'),
+                        '--relabel', 'penalty10=penalty'])
+  rows = {r['label']: r for r in summary['rows']}
+  assert rows['penalty [disagreement_penalty=10.0]']['seeds'] == [1, 2, 3]
+  assert rows['penalty [disagreement_penalty=10.0]']['mjx_return'] == \
+      pytest.approx(40.0)
+  assert 'penalty10' not in rows and 'penalty [disagreement_penalty=1.0]' in rows
+  with pytest.raises(SystemExit):
+    bench.parse(['--summary', 'x', '--relabel', 'penalty10'])

@@ -358,7 +358,8 @@ def run_time_fit(args) -> dict[str, Any]:
     return {'first_epoch_s': secs[0], 'epochs': len(secs),
             'seconds_per_epoch': _median(secs[1:] or secs)}
 
-  single = timing(fit(train, val, model_cfg, fit_cfg)[1])
+  model, hist = fit(train, val, model_cfg, fit_cfg)
+  single = timing(hist)
   rows = []
   for k in args.time_members:
     t = timing(fit_ensemble(train, val, model_cfg, fit_cfg,
@@ -370,7 +371,9 @@ def run_time_fit(args) -> dict[str, Any]:
           f'fit ({ratio / k:.2f} of {k} fits)', file=sys.stderr)
   return {'kind': 'time_fit', 'robot': args.robot, 'tiny': bool(args.tiny),
           'train_tuples': int(train.num_tuples), 'single': single,
-          'ensembles': rows, 'model_config': model_cfg.to_dict(),
+          # The fitted config: the robot's sizes and sensors, not the
+          # unsized default the fit starts from.
+          'ensembles': rows, 'model_config': model.config.to_dict(),
           'fit_config': fit_cfg.to_dict()}
 
 

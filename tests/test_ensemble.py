@@ -577,6 +577,8 @@ def test_transfer_benchmark_tiny(tmp_path):
                                 '--time-epochs', '2'])
   (row,) = timing['ensembles']
   assert row['members'] == 2 and row['ratio_to_one_fit'] > 0
+  assert timing['model_config']['robot'] == 'hopper'
+  assert timing['model_config']['state_size'] > 0
 
 
 def test_transfer_summary(tmp_path):

@@ -10,9 +10,12 @@ ROBOTS=${ROBOTS:-hopper ant humanoid}
 NUM_ENVS=${NUM_ENVS:-4096}
 STEPS=${STEPS:-6000000}
 X=(--num-envs $NUM_ENVS --steps $STEPS ${REAL_STEPS:+--real-steps $REAL_STEPS}); [ "${TINY:-0}" = 1 ] && X=(--tiny)
+# Files named by robot and envs: a second configuration on a warm machine
+# (whose $O persists) must not overwrite the first (session 22's hopper).
 for r in $ROBOTS; do
+  f=$O/ppo_speed_${r}_${NUM_ENVS//,/-}
   timeout $(left) python3 $R/benchmarks/ppo_speed.py --robot $r "${X[@]}" \
-    --out $O/ppo_speed_$r.json > $O/ppo_speed_$r.log 2>&1
+    --out $f.json > $f.log 2>&1
   echo "[$r] rc $? at $(elapsed) s"
 done
 python3 - "$O" <<'PY' | tee $O/table.md

@@ -88,10 +88,12 @@ def run(args) -> dict[str, Any]:
                       val_windows=512, val_batch_size=256, patience=4,
                       seed=args.seed)
   fits, cells = {}, []
+  fitted_cfg = model_cfg  # the fit fills in the robot's sizes and sensors
   for rho in args.fit:
     _, train, val, _ = data[_name(rho)]
     t0 = time.perf_counter()
     model, hist = fit(train, val, model_cfg, fit_cfg)
+    fitted_cfg = model.config
     fits[_name(rho)] = {'fit_s': time.perf_counter() - t0,
                         'best_val': hist['best_val'],
                         'best_epoch': hist['best_epoch']}
@@ -105,7 +107,7 @@ def run(args) -> dict[str, Any]:
   return {'robot': args.robot, 'tiny': bool(args.tiny),
           **where_run(),
           'horizons': horizons, 'seq_len': n, 'model_config':
-          model_cfg.to_dict(), 'fit_config': fit_cfg.to_dict(),
+          fitted_cfg.to_dict(), 'fit_config': fit_cfg.to_dict(),
           'data': {k: v[3] for k, v in data.items()}, 'fits': fits,
           'cells': cells, 'scale': 'std of the first dataset\'s training '
           'states, per dimension'}

@@ -27,4 +27,7 @@ def test_action_correlation_tiny(tmp_path, capsys):
     assert all(math.isfinite(v) and v >= 0 for v in c['mse'].values())
   assert set(result['data']) == {'0', '0.9'}
   assert result['fits']['0.9']['best_val'] > 0
+  # The fitted model's config, not the unsized default.
+  assert result['model_config']['robot'] == result['robot']
+  assert result['model_config']['state_size'] > 0
   assert '| 0.9 | 0 |' in capsys.readouterr().out

@@ -371,9 +371,10 @@ def run_time_fit(args) -> dict[str, Any]:
           f'fit ({ratio / k:.2f} of {k} fits)', file=sys.stderr)
   return {'kind': 'time_fit', 'robot': args.robot, 'tiny': bool(args.tiny),
           'train_tuples': int(train.num_tuples), 'single': single,
+          'ensembles': rows,
           # The fitted config: the robot's sizes and sensors, not the
           # unsized default the fit starts from.
-          'ensembles': rows, 'model_config': model.config.to_dict(),
+          'model_config': model.config.to_dict(),
           'fit_config': fit_cfg.to_dict()}
 
 

@@ -7,6 +7,9 @@ For one robot and task, the same brax PPO settings train in
   no model is given, a random-weight GRU-256 self-model
   (``SelfModel.create``) as a stand-in: it costs the same to step as a
   trained one of that size, and the output says which was used;
+* ``model_flax``: the same model env with flax's ``nn.GRUCell`` (six gate
+  matmuls a step) in place of the package's fused ``GRUCell`` (two): the
+  same weights and function, so the pair times the fusion alone;
 * ``zero``: a brax Env with the same observation and action sizes whose step
   does next to nothing: the ceiling, PPO's own cost.
 
@@ -31,6 +34,8 @@ steps they used.
   python benchmarks/ppo_speed.py --robot hopper --num-envs 256,1024,4096,16384
   python benchmarks/ppo_speed.py --robot ant --num-envs 4096 --steps 50000000 \
       --real-steps 6000000   # a long timed stretch for model / ceiling
+  python benchmarks/ppo_speed.py --robot ant --num-envs 4096 --steps 100000000 \
+      --envs model,model_flax,zero   # the GRU fusion against the ceiling
   python benchmarks/ppo_speed.py --robot hopper --pipeline --tuples 100000
   python benchmarks/ppo_speed.py --tiny                       # CPU smoke
 """
@@ -38,6 +43,7 @@ steps they used.
 from __future__ import annotations
 
 import argparse
+import dataclasses
 import json
 import os
 import sys
@@ -50,6 +56,7 @@ from brax.envs import base as brax_base
 
 import zsl_jax  # noqa: F401  (installs the brax compat shim)
 from zsl_jax.jsonio import finite, write_json
+from zsl_jax.selfmodel import SelfModelConfig
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import data_efficiency as de  # noqa: E402  (the pipeline's stages)
@@ -112,6 +119,21 @@ def stand_in_model(robot: str, hidden: int, seed: int = 0):
   return SelfModel.create(cfg, jax.random.PRNGKey(seed))
 
 
+@dataclasses.dataclass(frozen=True)
+class FlaxGRUConfig(SelfModelConfig):
+  """A ``SelfModelConfig`` whose network steps flax's ``nn.GRUCell``."""
+
+  @property
+  def net(self):
+    return dataclasses.replace(super().net, gru='flax')
+
+
+def with_flax_gru(model):
+  """The same self-model (same weights) computed with flax's GRU cell."""
+  return model.replace(config=FlaxGRUConfig(**dataclasses.asdict(
+      model.config)))
+
+
 def timing(rows: list[dict[str, float]], total_s: float) -> dict[str, Any]:
   """Our rates from ``train_policy`` history rows (needs >= 3 rows)."""
   if len(rows) < 3:
@@ -159,6 +181,8 @@ def bench_speed(args, save=lambda rows: None) -> list[dict[str, Any]]:
   real = envs.make(args.robot, task=args.task)
   variants = {'real': lambda: real,
               'model': lambda: ModelEnv(model, args.robot, args.task),
+              'model_flax': lambda: ModelEnv(with_flax_gru(model), args.robot,
+                                             args.task),
               'zero': lambda: ZeroCostEnv(real)}
   rows = []
   for n in [int(x) for x in args.num_envs.split(',') if x]:
@@ -175,7 +199,8 @@ def bench_speed(args, save=lambda rows: None) -> list[dict[str, Any]]:
       row[name] = timing(hist, total)
       print(json.dumps({'num_envs': n, 'env': name, **row[name]}),
             file=sys.stderr, flush=True)
-    for a, b in (('model', 'real'), ('model', 'zero'), ('real', 'zero')):
+    for a, b in (('model', 'real'), ('model', 'zero'), ('real', 'zero'),
+                 ('model_flax', 'zero'), ('model', 'model_flax')):
       if a in row and b in row:
         row[f'{a}_over_{b}'] = row[a]['sps_train'] / row[b]['sps_train']
     rows.append(row)
@@ -231,7 +256,8 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--hidden', type=int, default=256,
                  help='stand-in model width when --model is not given')
   p.add_argument('--num-envs', default='256,1024,4096,16384')
-  p.add_argument('--envs', default='real,model,zero')
+  p.add_argument('--envs', default='real,model,zero',
+                 help='comma list of: real, model, model_flax, zero')
   p.add_argument('--steps', type=int, default=1_000_000,
                  help='env steps per run (raised to one training step per '
                  'evaluation epoch at least)')

@@ -30,7 +30,8 @@ def _load(name: str):
 
 @pytest.fixture(scope='module')
 def mods():
-  return {n: _load(n) for n in ('data_efficiency', 'ppo_speed', 'summarize')}
+  return {n: _load(n) for n in ('data_efficiency', 'ppo_speed', 'summarize',
+                                'model_step')}
 
 
 @pytest.fixture(scope='module')
@@ -64,6 +65,38 @@ def test_ppo_speed_tiny(mods, tmp_path):
   assert row['ppo_config']['num_timesteps'] == 960
   for k in ('model_over_real', 'model_over_zero', 'real_over_zero'):
     assert _finite(row[k]) and row[k] > 0
+
+
+def test_model_step_tiny(mods, tmp_path):
+  out = tmp_path / 'step.json'
+  result = mods['model_step'].main(['--tiny', '--robot', 'hopper',
+                                    '--out', str(out)])
+  assert json.loads(out.read_text()) == json.loads(json.dumps(result))
+  (row,) = result['rows']
+  assert row['batch'] == 4 and result['hidden'] == 32
+  for name in ('model', 'model_flax', 'zero'):
+    t = row[name]
+    assert _finite(t['us_per_step'], t['sps'], t['compile_s'])
+    assert t['us_per_step'] > 0 and t['launches'] > 0
+  # The fused GRU launches fewer kernels than flax's, for the same function.
+  assert row['model']['launches'] < row['model_flax']['launches']
+  assert _finite(row['model_extra_us'], row['model_flax_extra_us'])
+
+
+def test_model_flax_env_is_the_same_env(mods):
+  import jax
+  import jax.numpy as jnp
+  envs = mods['model_step'].make_envs('hopper', 'walk', 32, 0)
+  fused, flax_env = envs['model'], envs['model_flax']
+  assert fused.self_model.config.net.gru == 'fused'
+  assert flax_env.self_model.config.net.gru == 'flax'
+  s1 = s2 = fused.reset(jax.random.PRNGKey(0))
+  for t in range(3):
+    a = jnp.sin(jnp.arange(fused.action_size) + t)
+    s1, s2 = fused.step(s1, a), flax_env.step(s2, a)
+  np.testing.assert_allclose(s1.obs, s2.obs, rtol=1e-5, atol=1e-5)
+  assert float(jnp.abs(s1.obs - fused.reset(jax.random.PRNGKey(0)).obs
+                       ).max()) > 1e-3
 
 
 def test_train_policy_on_real_mjx_env_same_settings(mods):

@@ -124,6 +124,31 @@ def test_imagine_equals_predict_loop(model, split):
   assert float(jnp.abs(other - states).max()) > 1e-4
 
 
+def test_fused_gru_is_flax_gru():
+  """The fused cell: flax's GRUCell's parameters, initial weights and
+  function, with the gates in two matmuls."""
+  import flax.linen as nn
+  from zsl_jax.selfmodel.networks import GRUCell
+  h = jax.random.normal(jax.random.PRNGKey(1), (5, 16))
+  x = jax.random.normal(jax.random.PRNGKey(2), (5, 3))
+  ours = GRUCell(features=16).init(jax.random.PRNGKey(0), h, x)
+  theirs = nn.GRUCell(features=16).init(jax.random.PRNGKey(0), h, x)
+  assert (jax.tree_util.tree_structure(ours)
+          == jax.tree_util.tree_structure(theirs))
+  jax.tree.map(np.testing.assert_array_equal, ours, theirs)
+  # Random biases too (they init at zero), so that a gate's bias in the
+  # wrong place shows.
+  leaves, tree = jax.tree_util.tree_flatten(theirs)
+  keys = jax.random.split(jax.random.PRNGKey(3), len(leaves))
+  params = jax.tree_util.tree_unflatten(tree, [
+      leaf + 0.5 * jax.random.normal(k, leaf.shape)
+      for leaf, k in zip(leaves, keys)])
+  got, _ = GRUCell(features=16).apply(params, h, x)
+  want, _ = nn.GRUCell(features=16).apply(params, h, x)
+  np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-6)
+  assert float(jnp.abs(got - h).max()) > 0.1  # not the identity
+
+
 def test_jit_and_vmap(model):
   rng = np.random.default_rng(0)
   s0 = jnp.asarray(rng.normal(size=(8, D)), jnp.float32)

@@ -12,6 +12,70 @@ from typing import Sequence
 
 import flax.linen as nn
 import jax
+import jax.numpy as jnp
+
+GATES = ('r', 'z', 'n')
+
+
+class _Affine(nn.Module):
+  """The parameters of one ``nn.Dense`` (same names, inits and rng draws),
+  returned instead of applied, so that a caller can concatenate several."""
+
+  features: int
+  use_bias: bool
+  kernel_init: nn.initializers.Initializer
+  bias_init: nn.initializers.Initializer = nn.initializers.zeros_init()
+
+  @nn.compact
+  def __call__(self, in_features: int):
+    kernel = self.param('kernel', self.kernel_init,
+                        (in_features, self.features))
+    bias = (self.param('bias', self.bias_init, (self.features,))
+            if self.use_bias else jnp.zeros((self.features,), kernel.dtype))
+    return kernel, bias
+
+
+class GRUCell(nn.Module):
+  """flax's ``nn.GRUCell`` with its six gate matmuls done as two.
+
+  The same equations, parameter tree (``ir``, ``iz``, ``in`` with bias;
+  ``hr``, ``hz`` without; ``hn`` with), initialisers and rng draws as
+  ``nn.GRUCell``, so checkpoints of either load in the other and a seed
+  gives the same initial weights. The input and recurrent kernels of the
+  three gates are concatenated into ``[I, 3H]`` and ``[H, 3H]``: one GEMM
+  each per step instead of three. Inside jitted code the concatenation of
+  closed-over weights is constant-folded, and in a fit it is two small
+  copies per step; what it saves is kernel launches, which is what a
+  GRU-256 step on 4,096 envs is bound by on a GPU (``benchmarks/
+  model_step.py`` measures both).
+
+  Attributes:
+    features: H.
+  """
+
+  features: int
+
+  @nn.compact
+  def __call__(self, carry: jax.Array, inputs: jax.Array
+               ) -> tuple[jax.Array, jax.Array]:
+    """carry: [..., H], inputs: [..., I] -> (new carry, new carry)."""
+    h = carry
+    n_in = inputs.shape[-1]
+    w_i, b_i = zip(*(_Affine(self.features, True,
+                             nn.initializers.lecun_normal(),
+                             name=f'i{g}')(n_in) for g in GATES))
+    w_h, b_h = zip(*(_Affine(self.features, g == 'n',
+                             nn.initializers.orthogonal(),
+                             name=f'h{g}')(self.features) for g in GATES))
+    gi = jnp.split(inputs @ jnp.concatenate(w_i, axis=1)
+                   + jnp.concatenate(b_i), 3, axis=-1)
+    gh = jnp.split(h @ jnp.concatenate(w_h, axis=1)
+                   + jnp.concatenate(b_h), 3, axis=-1)
+    r = nn.sigmoid(gi[0] + gh[0])
+    z = nn.sigmoid(gi[1] + gh[1])
+    n = jnp.tanh(gi[2] + r * gh[2])
+    new_h = (1.0 - z) * n + z * h
+    return new_h, new_h
 
 
 class Decoder(nn.Module):
@@ -37,6 +101,9 @@ class Decoder(nn.Module):
                         0.1, 'fan_in', 'truncated_normal'))(h)
 
 
+GRU_CELLS = {'fused': GRUCell, 'flax': nn.GRUCell}
+
+
 class SelfModelNet(nn.Module):
   """Corrector GRU, predictor GRU and shared decoder.
 
@@ -44,15 +111,19 @@ class SelfModelNet(nn.Module):
     hidden_size: GRU width H (both GRUs).
     decoder_layers: decoder hidden widths.
     state_size: D.
+    gru: 'fused' (:class:`GRUCell`) or 'flax' (``nn.GRUCell``): the same
+      function and parameters, computed with two matmuls or six.
   """
 
   hidden_size: int
   decoder_layers: Sequence[int]
   state_size: int
+  gru: str = 'fused'
 
   def setup(self):
-    self.corrector = nn.GRUCell(features=self.hidden_size)
-    self.predictor = nn.GRUCell(features=self.hidden_size)
+    cell = GRU_CELLS[self.gru]
+    self.corrector = cell(features=self.hidden_size)
+    self.predictor = cell(features=self.hidden_size)
     self.decoder = Decoder(tuple(self.decoder_layers), self.state_size)
 
   def correct(self, h: jax.Array, state: jax.Array) -> jax.Array:

@@ -41,8 +41,11 @@ import ppo_speed  # noqa: E402  (its stand-in model and zero-cost env)
 
 ENVS = ('model', 'model_flax', 'zero')
 # One launch each on a GPU: fusions (Triton GEMMs are fusions too), custom
-# calls (cuBLAS GEMMs) and dots XLA left unfused.
+# calls (cuBLAS GEMMs) and dots XLA left unfused, counted outside the
+# computations that fusions call (their bodies run inside the one launch).
 _LAUNCH = re.compile(r'=\s*\S+\s+(fusion|custom-call|dot|convolution)\(')
+_CALLS = re.compile(r'\bfusion\(.*?calls=(%[\w.\-]+)')
+_HEADER = re.compile(r'^(?:ENTRY\s+)?(%[\w.\-]+)\s.*\{\s*$')
 
 
 def make_envs(robot: str, task: str, hidden: int, seed: int
@@ -58,8 +61,17 @@ def make_envs(robot: str, task: str, hidden: int, seed: int
 
 
 def launches(hlo_text: str) -> int:
-  """Kernel-launching instructions in an optimized HLO module's text."""
-  return len(_LAUNCH.findall(hlo_text))
+  """Kernel-launching instructions in an optimized HLO module's text, not
+  counting those inside fusion bodies."""
+  fused = set(_CALLS.findall(hlo_text))
+  count, inside = 0, None
+  for line in hlo_text.splitlines():
+    header = _HEADER.match(line)
+    if header:
+      inside = header.group(1)
+    elif inside not in fused and _LAUNCH.search(line):
+      count += 1
+  return count
 
 
 def time_env(env, batch: int, steps: int, repeats: int, seed: int

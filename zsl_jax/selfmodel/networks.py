@@ -19,7 +19,8 @@ GATES = ('r', 'z', 'n')
 
 class _Affine(nn.Module):
   """The parameters of one ``nn.Dense`` (same names, inits and rng draws),
-  returned instead of applied, so that a caller can concatenate several."""
+  returned instead of applied, so that a caller can concatenate several:
+  (kernel [I, F], bias [F] or None)."""
 
   features: int
   use_bias: bool
@@ -31,7 +32,7 @@ class _Affine(nn.Module):
     kernel = self.param('kernel', self.kernel_init,
                         (in_features, self.features))
     bias = (self.param('bias', self.bias_init, (self.features,))
-            if self.use_bias else jnp.zeros((self.features,), kernel.dtype))
+            if self.use_bias else None)
     return kernel, bias
 
 
@@ -45,7 +46,8 @@ class GRUCell(nn.Module):
   three gates are concatenated into ``[I, 3H]`` and ``[H, 3H]``: one GEMM
   each per step instead of three. Inside jitted code the concatenation of
   closed-over weights is constant-folded, and in a fit it is two small
-  copies per step; what it saves is kernel launches, which is what a
+  copies per step (2-3 % of a CPU fit's gradient step); what it saves is
+  kernel launches, which is what a
   GRU-256 step on 4,096 envs is bound by on a GPU (``benchmarks/
   model_step.py`` measures both).
 
@@ -67,13 +69,14 @@ class GRUCell(nn.Module):
     w_h, b_h = zip(*(_Affine(self.features, g == 'n',
                              nn.initializers.orthogonal(),
                              name=f'h{g}')(self.features) for g in GATES))
-    gi = jnp.split(inputs @ jnp.concatenate(w_i, axis=1)
-                   + jnp.concatenate(b_i), 3, axis=-1)
-    gh = jnp.split(h @ jnp.concatenate(w_h, axis=1)
-                   + jnp.concatenate(b_h), 3, axis=-1)
-    r = nn.sigmoid(gi[0] + gh[0])
-    z = nn.sigmoid(gi[1] + gh[1])
-    n = jnp.tanh(gi[2] + r * gh[2])
+    gi = jnp.split(inputs @ jnp.concatenate(w_i, axis=1), 3, axis=-1)
+    gh = jnp.split(h @ jnp.concatenate(w_h, axis=1), 3, axis=-1)
+    # Biases per gate, in flax's order of additions, not concatenated: a
+    # concatenation with the absent hr / hz biases is a pad that XLA does
+    # not constant-fold, one more launch a step.
+    r = nn.sigmoid((gi[0] + b_i[0]) + gh[0])
+    z = nn.sigmoid((gi[1] + b_i[1]) + gh[1])
+    n = jnp.tanh((gi[2] + b_i[2]) + r * (gh[2] + b_h[2]))
     new_h = (1.0 - z) * n + z * h
     return new_h, new_h
 

@@ -50,14 +50,12 @@ _HEADER = re.compile(r'^(?:ENTRY\s+)?(%[\w.\-]+)\s.*\{\s*$')
 
 def make_envs(robot: str, task: str, hidden: int, seed: int
               ) -> dict[str, Any]:
-  """The three envs of one robot, by name."""
+  """The three envs of one robot, by name (``ppo_speed``'s, built)."""
   from zsl_jax import envs
-  from zsl_jax.policy.model_env import ModelEnv
   model = ppo_speed.stand_in_model(robot, hidden, seed)
-  real = envs.make(robot, task=task)
-  return {'model': ModelEnv(model, robot, task),
-          'model_flax': ModelEnv(ppo_speed.with_flax_gru(model), robot, task),
-          'zero': ppo_speed.ZeroCostEnv(real)}
+  variants = ppo_speed.env_variants(model, robot, task,
+                                    envs.make(robot, task=task))
+  return {name: variants[name]() for name in ENVS}
 
 
 def launches(hlo_text: str) -> int:

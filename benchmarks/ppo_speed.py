@@ -134,6 +134,17 @@ def with_flax_gru(model):
       model.config)))
 
 
+def env_variants(model, robot: str, task: str, real) -> dict[str, Any]:
+  """The envs ``--envs`` names, each built when called: ``real`` (the MJX
+  env ``real``), ``model``, ``model_flax`` (``model`` with flax's GRU
+  cell) and ``zero``."""
+  from zsl_jax.policy.model_env import ModelEnv
+  return {'real': lambda: real,
+          'model': lambda: ModelEnv(model, robot, task),
+          'model_flax': lambda: ModelEnv(with_flax_gru(model), robot, task),
+          'zero': lambda: ZeroCostEnv(real)}
+
+
 def timing(rows: list[dict[str, float]], total_s: float) -> dict[str, Any]:
   """Our rates from ``train_policy`` history rows (needs >= 3 rows)."""
   if len(rows) < 3:
@@ -170,7 +181,6 @@ def speed_config(robot: str, num_envs: int, args, steps: int | None = None):
 
 def bench_speed(args, save=lambda rows: None) -> list[dict[str, Any]]:
   from zsl_jax import envs
-  from zsl_jax.policy.model_env import ModelEnv
   from zsl_jax.selfmodel import SelfModel
   if args.model:
     model, model_desc = SelfModel.load(args.model), f'trained: {args.model}'
@@ -179,11 +189,7 @@ def bench_speed(args, save=lambda rows: None) -> list[dict[str, Any]]:
     model_desc = (f'random-weight GRU-{args.hidden} stand-in '
                   '(SelfModel.create), not a trained model')
   real = envs.make(args.robot, task=args.task)
-  variants = {'real': lambda: real,
-              'model': lambda: ModelEnv(model, args.robot, args.task),
-              'model_flax': lambda: ModelEnv(with_flax_gru(model), args.robot,
-                                             args.task),
-              'zero': lambda: ZeroCostEnv(real)}
+  variants = env_variants(model, args.robot, args.task, real)
   rows = []
   for n in [int(x) for x in args.num_envs.split(',') if x]:
     config = speed_config(args.robot, n, args)

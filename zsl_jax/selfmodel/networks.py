@@ -47,9 +47,8 @@ class GRUCell(nn.Module):
   each per step instead of three. Inside jitted code the concatenation of
   closed-over weights is constant-folded, and in a fit it is two small
   copies per step (2-3 % of a CPU fit's gradient step); what it saves is
-  kernel launches, which is what a
-  GRU-256 step on 4,096 envs is bound by on a GPU (``benchmarks/
-  model_step.py`` measures both).
+  kernel launches, which is what a GRU-256 step on 4,096 envs is bound by
+  on a GPU (``benchmarks/model_step.py`` measures both).
 
   Attributes:
     features: H.

@@ -2,7 +2,7 @@
 
 The device count is fixed when jax starts, so each run is a process of its
 own (tests/sharding_worker.py) with
-``XLA_FLAGS=--xla_force_host_platform_device_count=N``; the runs start
+``--xla_force_host_platform_device_count=N`` added to ``$XLA_FLAGS``; the runs start
 together and each test waits for its own.
 """
 
@@ -28,8 +28,10 @@ def runs(tmp_path_factory):
   folder = tmp_path_factory.mktemp('sharding')
   procs = {}
   for name, (mode, count, ext) in RUNS.items():
-    env = dict(os.environ, JAX_PLATFORMS='cpu',
-               XLA_FLAGS=f'--xla_force_host_platform_device_count={count}')
+    # Beside the suite's own XLA flags (conftest.py).
+    flags = (os.environ.get('XLA_FLAGS', '') +
+             f' --xla_force_host_platform_device_count={count}')
+    env = dict(os.environ, JAX_PLATFORMS='cpu', XLA_FLAGS=flags.strip())
     out = str(folder / f'{name}.{ext}')
     procs[name] = (out, subprocess.Popen(
         [sys.executable, WORKER, mode, out], env=env, stdout=subprocess.PIPE,

@@ -90,13 +90,18 @@ def test_model_flax_env_is_the_same_env(mods):
   fused, flax_env = envs['model'], envs['model_flax']
   assert fused.self_model.config.net.gru == 'fused'
   assert flax_env.self_model.config.net.gru == 'flax'
-  s1 = s2 = fused.reset(jax.random.PRNGKey(0))
-  for t in range(3):
-    a = jnp.sin(jnp.arange(fused.action_size) + t)
-    s1, s2 = fused.step(s1, a), flax_env.step(s2, a)
-  np.testing.assert_allclose(s1.obs, s2.obs, rtol=1e-5, atol=1e-5)
-  assert float(jnp.abs(s1.obs - fused.reset(jax.random.PRNGKey(0)).obs
-                       ).max()) > 1e-3
+
+  @jax.jit
+  def three_steps(rng):  # one program per env (op by op it is ~10x slower)
+    s1 = s2 = start = fused.reset(rng)
+    for t in range(3):
+      a = jnp.sin(jnp.arange(fused.action_size) + t)
+      s1, s2 = fused.step(s1, a), flax_env.step(s2, a)
+    return start.obs, s1.obs, s2.obs
+
+  start, obs1, obs2 = three_steps(jax.random.PRNGKey(0))
+  np.testing.assert_allclose(obs1, obs2, rtol=1e-5, atol=1e-5)
+  assert float(jnp.abs(obs1 - start).max()) > 1e-3
 
 
 def test_train_policy_on_real_mjx_env_same_settings(mods):

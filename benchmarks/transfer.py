@@ -19,8 +19,8 @@ same starts, and the transfer gap |predicted - real| / |real|:
   dataset_starts  mean, --dataset-starts (0.5) of the episodes start from
                   training-data states
 
---member, --penalty, --threshold, --dataset-starts and --fall-margin also
-change any option (name the variant with --label; --fall-margin, a stricter
+--member, --penalty, --penalty-floor(-quantile), --threshold,
+--dataset-starts and --fall-margin also change any option (name the variant with --label; --fall-margin, a stricter
 fall rule in the model only, needs no ensemble). The prediction uses the
 option's member choice without its penalty, threshold or margin (those
 shape training, not the model's forecast); the objective PPO reached is
@@ -212,15 +212,27 @@ def env_options(args, fit_record: dict[str, Any], val, model
   if args.threshold is not None:
     opts['disagreement_threshold'] = args.threshold
   elif args.option == 'threshold':
-    q = str(args.threshold_quantile)
-    stats = fit_record.get('disagreement', {})
-    if q not in stats.get('quantiles', {}):
-      from zsl_jax.selfmodel import disagreement_stats
-      stats = disagreement_stats(model, val,
-                                 horizon=fit_record['fit_config']['seq_len'],
-                                 quantiles=(args.threshold_quantile,))
-    opts['disagreement_threshold'] = stats['quantiles'][q]
+    opts['disagreement_threshold'] = disagreement_quantile(
+        fit_record, val, model, args.threshold_quantile)
+  if args.penalty_floor is not None:
+    opts['penalty_floor'] = args.penalty_floor
+  elif args.penalty_floor_quantile is not None:
+    opts['penalty_floor'] = disagreement_quantile(
+        fit_record, val, model, args.penalty_floor_quantile)
   return opts
+
+
+def disagreement_quantile(fit_record: dict[str, Any], val, model,
+                          q: float) -> float:
+  """The q-quantile of the members' disagreement along open loops of the
+  validation data (the fit record's, else computed now)."""
+  stats = fit_record.get('disagreement', {})
+  if str(q) not in stats.get('quantiles', {}):
+    from zsl_jax.selfmodel import disagreement_stats
+    stats = disagreement_stats(model, val,
+                               horizon=fit_record['fit_config']['seq_len'],
+                               quantiles=(q,))
+  return float(stats['quantiles'][str(q)])
 
 
 def ppo_config(args):
@@ -253,6 +265,9 @@ def penalised_forecast(options: dict[str, Any] | None,
   i.e. the mean over episodes of sum_t (r_t - c d_t), what the penalised
   objective PPO optimised gives the policy from the MJX evaluation's starts.
 
+  With a ``penalty_floor`` f the penalty is c x (mean over counted steps of
+  max(0, d_t - f)) x (mean length), from 'disagreement_excess_mean'.
+
   Args:
     options: the run's model env options (c: ``disagreement_penalty``).
     model: ``evaluate``'s 'model' figures of the run.
@@ -261,11 +276,12 @@ def penalised_forecast(options: dict[str, Any] | None,
     The penalised forecast; None without a penalty.
   """
   c = (options or {}).get('disagreement_penalty')
+  key = ('disagreement_excess_mean' if (options or {}).get('penalty_floor')
+         else 'disagreement_mean')
   model = model or {}
-  if not c or model.get('disagreement_mean') is None:
+  if not c or model.get(key) is None:
     return None
-  return float(model['return_mean'] - c * model['disagreement_mean'] *
-               model['length_mean'])
+  return float(model['return_mean'] - c * model[key] * model['length_mean'])
 
 
 def run_transfer(args) -> dict[str, Any]:
@@ -286,10 +302,17 @@ def run_transfer(args) -> dict[str, Any]:
   length = TINY['episode_length'] if args.tiny else None
   prediction = {k: v for k, v in opts.items() if k == 'member'}
   t0 = time.perf_counter()
-  res = json_summary(evaluate(artifact, args.robot, args.task,
-                              episodes=episodes, seed=args.seed,
-                              episode_length=length, self_model=model,
-                              model_env_options=prediction))
+  raw = evaluate(artifact, args.robot, args.task, episodes=episodes,
+                 seed=args.seed, episode_length=length, self_model=model,
+                 model_env_options=prediction)
+  res = json_summary(raw)
+  if opts.get('penalty_floor'):
+    # What the floored penalty charged along the forecast's own path: the
+    # disagreement above the floor, per counted step.
+    m = raw['arrays']['model']
+    excess = np.maximum(m['disagreement'] - opts['penalty_floor'], 0.0)
+    res['model']['disagreement_excess_mean'] = float(
+        (excess * m['alive']).sum() / max(m['alive'].sum(), 1))
   eval_s = time.perf_counter() - t0
   real, pred = res['policy']['return_mean'], res['model']['return_mean']
   last = hist[-1] if hist else {}
@@ -413,13 +436,14 @@ def _group_label(record: dict[str, Any]) -> str:
 
 def _settings(record: dict[str, Any]) -> dict[str, Any]:
   """What a run's figures depend on besides its seeds: K, the model's and
-  the fit's settings, the model env's options (a calibrated threshold's
-  value differs per fit, so only whether there is one), the action
+  the fit's settings, the model env's options (a calibrated threshold's or
+  floor's value differs per fit, so only whether there is one), the action
   correlation and PPO's settings."""
   fit = record.get('fit') or {}
   opts = dict(record.get('model_env_options') or {})
-  if opts.get('disagreement_threshold') is not None:
-    opts['disagreement_threshold'] = 'set'
+  for k in ('disagreement_threshold', 'penalty_floor'):
+    if opts.get(k) is not None:
+      opts[k] = 'set'
   out = {'members': record.get('members'),
          'action_correlation': record.get('action_correlation')}
   out.update({f'model_env.{k}': v for k, v in opts.items()})
@@ -623,6 +647,12 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--threshold-quantile', type=float, default=0.99,
                  help='the threshold option\'s quantile of the validation '
                  'disagreement')
+  p.add_argument('--penalty-floor', type=float, default=None,
+                 help='the penalty charges only the disagreement above this')
+  p.add_argument('--penalty-floor-quantile', type=float, default=None,
+                 help='--penalty-floor at this quantile of the validation '
+                 f'disagreement (one of {DISAGREEMENT_QUANTILES} is on '
+                 'record)')
   p.add_argument('--halt-penalty', type=float, default=None)
   p.add_argument('--dataset-starts', type=float, default=None,
                  help='fraction of dataset starts (the option: 0.5)')

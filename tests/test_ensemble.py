@@ -352,6 +352,30 @@ def test_penalty_and_threshold_act_where_members_disagree(planted):
     assert float(p.done) == 0.0
 
 
+def test_penalty_floor_charges_only_the_excess(planted):
+  model = planted['action0']
+  plain = ModelEnv(model, ROBOT, 'walk')
+  differ = jnp.zeros(A).at[0].set(1.0)
+  p = _one_step(plain, differ)
+  d = float(p.metrics['disagreement'])
+  assert d > 0.05
+  # A floor below the planted disagreement: only what is above it costs.
+  low = ModelEnv(model, ROBOT, 'walk', disagreement_penalty=2.0,
+                 penalty_floor=0.25 * d)
+  np.testing.assert_allclose(_one_step(low, differ).reward,
+                             p.reward - 2.0 * 0.75 * d, rtol=1e-5, atol=1e-6)
+  # A floor above it: the step is free, as where the members agree.
+  high = ModelEnv(model, ROBOT, 'walk', disagreement_penalty=2.0,
+                  penalty_floor=2.0 * d)
+  np.testing.assert_allclose(_one_step(high, differ).reward, p.reward,
+                             rtol=1e-6)
+  with pytest.raises(ValueError, match='needs a disagreement_penalty'):
+    ModelEnv(model, ROBOT, 'walk', penalty_floor=0.1)
+  with pytest.raises(ValueError, match='penalty_floor must be >= 0'):
+    ModelEnv(model, ROBOT, 'walk', disagreement_penalty=1.0,
+             penalty_floor=-1.0)
+
+
 def test_member_choice_steps_that_member(planted):
   model = planted['four']
   for mode in ('episode', 'step'):
@@ -502,9 +526,10 @@ def test_cli_fit_members_and_flags(tmp_path, capsys):
   args = parser.parse_args(['train', '--model', 'm', '--task', 'walk'])
   assert model_env_options(args) == {}  # only what the user set
   args = parser.parse_args(['run', '--robot', 'ant', '--members', '5',
-                            '--disagreement-penalty', '0.5'])
+                            '--disagreement-penalty', '0.5',
+                            '--penalty-floor', '0.2'])
   assert args.members == 5 and model_env_options(args) == {
-      'disagreement_penalty': 0.5}
+      'disagreement_penalty': 0.5, 'penalty_floor': 0.2}
   # Uncertainty options without an ensemble: refused before any work.
   assert cli.main(['run', '--robot', 'hopper', '--tiny', '--member', 'step',
                    '--out', str(tmp_path / 'run')]) == 2
@@ -527,10 +552,12 @@ def test_transfer_benchmark_tiny(tmp_path):
   common = ['--tiny', '--robot', 'hopper', '--data', data, '--work-dir',
             str(tmp_path / 'work')]
   # Every option at once on the ensemble: the threshold (calibrated),
-  # member per episode, a penalty and dataset starts.
+  # member per episode, a penalty above a floor (calibrated) and dataset
+  # starts.
   argv = common + ['--option', 'threshold', '--member', 'episode',
-                   '--penalty', '0.5', '--dataset-starts', '0.5', '--label',
-                   'combo', '--ppo', 'episode_length=15']
+                   '--penalty', '0.5', '--penalty-floor-quantile', '0.5',
+                   '--dataset-starts', '0.5', '--label', 'combo',
+                   '--ppo', 'episode_length=15']
   result = bench.main(argv)
   path = pathlib.Path(result['path'])
   written = json.loads(path.read_text())
@@ -542,6 +569,8 @@ def test_transfer_benchmark_tiny(tmp_path):
   opts = written['model_env_options']
   assert opts['member'] == 'episode' and opts['disagreement_penalty'] == 0.5
   assert opts['dataset_starts'] == 0.5
+  quantiles = written['fit']['disagreement']['quantiles']
+  assert opts['penalty_floor'] == pytest.approx(quantiles['0.5'])
   assert opts['disagreement_threshold'] == pytest.approx(
       written['fit']['disagreement']['quantiles']['0.99'])
   assert written['prediction_options'] == {'member': 'episode'}
@@ -553,13 +582,14 @@ def test_transfer_benchmark_tiny(tmp_path):
                                   written['mjx_return']) /
                               abs(written['mjx_return']))
   assert written['model_steps'] > 0 and not written['fit']['cached']
-  # The penalised forecast: the forecast less 0.5 x the disagreement summed
-  # along its own episodes.
+  # The penalised forecast: the forecast less 0.5 x the disagreement above
+  # the floor, summed along its own episodes.
   model = written['eval']['model']
+  assert 0 <= model['disagreement_excess_mean'] <= model['disagreement_mean']
   assert written['model_penalised_return'] == pytest.approx(
-      model['return_mean'] - 0.5 * model['disagreement_mean'] *
+      model['return_mean'] - 0.5 * model['disagreement_excess_mean'] *
       model['length_mean'])
-  assert written['model_penalised_return'] < written['model_predicted_return']
+  assert written['model_penalised_return'] <= written['model_predicted_return']
   assert written['transfer_gap_penalised'] == pytest.approx(
       abs(written['model_penalised_return'] - written['mjx_return']) /
       abs(written['mjx_return']))

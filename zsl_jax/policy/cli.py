@@ -12,8 +12,8 @@ tuples, 100-step training windows, 1,000,000 PPO steps per task).
 sizes on a CPU take hours); options you set override the preset's.
 
 ``--members K`` fits an ensemble instead of one model; ``--member``,
-``--disagreement-penalty``, ``--disagreement-threshold``, ``--halt-penalty``,
-``--dataset-starts`` and ``--fall-margin`` (also flags of ``zsl train``) set
+``--disagreement-penalty``, ``--penalty-floor``, ``--disagreement-threshold``,
+``--halt-penalty``, ``--dataset-starts`` and ``--fall-margin`` (also flags of ``zsl train``) set
 the model env's uncertainty options (``zsl_jax.policy.model_env``); the
 last two need no ensemble.
 """
@@ -44,8 +44,8 @@ def _tasks(text: str) -> list[str]:
 
 # ModelEnv options with a flag of the same name; None defaults mean "not
 # given", so the env's own defaults stand.
-# The first four act on the members' disagreement, so they need K >= 2.
-_ENSEMBLE_OPTIONS = ('member', 'disagreement_penalty',
+# The first five act on the members' disagreement, so they need K >= 2.
+_ENSEMBLE_OPTIONS = ('member', 'disagreement_penalty', 'penalty_floor',
                      'disagreement_threshold', 'halt_penalty')
 _MODEL_ENV_OPTIONS = _ENSEMBLE_OPTIONS + ('dataset_starts', 'fall_margin')
 
@@ -73,6 +73,9 @@ def _add_model_env_args(p, member_only: bool = False) -> None:
   g.add_argument('--disagreement-penalty', type=float, default=None,
                  help='reward -= this x the members\' disagreement (mean '
                  'over dims of their std, normalised units; MOPO)')
+  g.add_argument('--penalty-floor', type=float, default=None,
+                 help='charge only the disagreement above this (zsl fit '
+                 'reports its quantiles on validation data); default 0')
   g.add_argument('--disagreement-threshold', type=float, default=None,
                  help='end an episode where the disagreement passes this '
                  '(MOReL); zsl fit reports its scale on validation data')

@@ -134,7 +134,7 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
     per label, 'xy' [E, T + 1, 2], 'z' [E, T + 1] (both frozen once the
     episode is done), 'z_full' [E, T + 1] (not frozen: the policy acts on
     until T), 'alive' [E, T], 'rewards' [E, T] (``others`` under their
-    names). ``json_summary`` drops the arrays.
+    names; an ensemble's 'model' also 'disagreement' [E, T], 0 once done). ``json_summary`` drops the arrays.
 
   Raises:
     ValueError: the policy is of another robot or sensor layout, the task is
@@ -221,7 +221,9 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
           'z': np.asarray(v['positions'][..., 2]),
           'z_full': np.asarray(v['z_full']),
           'alive': np.asarray(v['alive']),
-          'rewards': np.asarray(v['rewards'])} for k, v in arrays.items()}
+          'rewards': np.asarray(v['rewards']),
+          **({'disagreement': np.asarray(v['disagreement'])}
+             if 'disagreement' in v else {})} for k, v in arrays.items()}
   return results
 
 

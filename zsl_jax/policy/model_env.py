@@ -24,7 +24,11 @@ they do not):
   drawn per step (TS-1; the members keep their own hidden states, since
   they were trained as open loops from a corrector step on a *real* state,
   never on another member's prediction).
-* ``disagreement_penalty``: reward -= coef * disagreement (MOPO).
+* ``disagreement_penalty``: reward -= coef * disagreement (MOPO); with
+  ``penalty_floor`` f, reward -= coef * max(0, disagreement - f): only the
+  disagreement above the data's own level is charged. A penalty on all of
+  it makes every step cost, so a policy that ends its episode early (falls)
+  pays less: walker2d's and humanoid's policies learnt to fall under it.
 * ``disagreement_threshold``: the episode ends where the disagreement passes
   it, with reward ``-halt_penalty`` for that step (MOReL's absorbing state).
 * ``dataset_starts``: this fraction of episodes starts from a state of the
@@ -188,6 +192,9 @@ class ModelEnv(brax_base.Env):
       is the observation (see the module docstring); a single model steps
       itself ('mean').
     disagreement_penalty: reward -= this * disagreement (ensembles only).
+    penalty_floor: the penalty charges only the disagreement above this
+      (``disagreement_stats``' quantiles of the validation data give its
+      scale); 0: all of it. Needs a penalty.
     disagreement_threshold: end the episode where the disagreement exceeds
       this (ensembles only); None: never. ``disagreement_stats`` of the
       validation data gives its scale.
@@ -209,6 +216,7 @@ class ModelEnv(brax_base.Env):
                task: str = 'walk', reset: str = 'mjx', dataset=None,
                n_frames: int | None = None, *, member: str = 'mean',
                disagreement_penalty: float = 0.0,
+               penalty_floor: float = 0.0,
                disagreement_threshold: float | None = None,
                halt_penalty: float = 0.0, dataset_starts: float = 0.0,
                fall_margin: Sequence[float] = (0.0, 0.0)):
@@ -230,6 +238,11 @@ class ModelEnv(brax_base.Env):
     if not disagreement_penalty >= 0:
       raise ValueError('disagreement_penalty must be >= 0, got '
                        f'{disagreement_penalty}')
+    if not penalty_floor >= 0:
+      raise ValueError(f'penalty_floor must be >= 0, got {penalty_floor}')
+    if penalty_floor and not disagreement_penalty:
+      raise ValueError(f'penalty_floor={penalty_floor!r} needs a '
+                       'disagreement_penalty: alone it does nothing')
     if disagreement_threshold is not None and not disagreement_threshold > 0:
       raise ValueError('disagreement_threshold must be positive, got '
                        f'{disagreement_threshold}')
@@ -257,6 +270,7 @@ class ModelEnv(brax_base.Env):
     self.num_members = num_members
     self.member = member
     self.disagreement_penalty = float(disagreement_penalty)
+    self.penalty_floor = float(penalty_floor)
     self.disagreement_threshold = (None if disagreement_threshold is None
                                    else float(disagreement_threshold))
     self.halt_penalty = float(halt_penalty)
@@ -401,7 +415,9 @@ class ModelEnv(brax_base.Env):
     done = jnp.where(finite, done, 1.0)
     reward = task_reward
     if self.disagreement_penalty:
-      reward = reward - self.disagreement_penalty * disagreement
+      excess = (jnp.maximum(disagreement - self.penalty_floor, 0.0)
+                if self.penalty_floor else disagreement)
+      reward = reward - self.disagreement_penalty * excess
     halted = None
     if self.disagreement_threshold is not None:
       halted = disagreement > self.disagreement_threshold

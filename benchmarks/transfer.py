@@ -20,8 +20,9 @@ same starts, and the transfer gap |predicted - real| / |real|:
                   training-data states
 
 --member, --penalty, --penalty-floor(-quantile), --threshold,
---dataset-starts and --fall-margin also change any option (name the variant with --label; --fall-margin, a stricter
-fall rule in the model only, needs no ensemble). The prediction uses the
+--dataset-starts and --fall-margin also change any option (name the
+variant with --label; --fall-margin, a stricter fall rule in the model
+only, needs no ensemble). The prediction uses the
 option's member choice without its penalty, threshold or margin (those
 shape training, not the model's forecast); the objective PPO reached is
 recorded beside it.
@@ -287,7 +288,7 @@ def penalised_forecast(options: dict[str, Any] | None,
 def run_transfer(args) -> dict[str, Any]:
   """Fit (cached) -> PPO in the model env -> MJX evaluation; a JSON record."""
   from zsl_jax.policy.evaluate import evaluate, json_summary
-  from zsl_jax.policy.model_env import ModelEnv
+  from zsl_jax.policy.model_env import ModelEnv, disagreement_excess
   from zsl_jax.policy.train import train_policy
   data_path, train, val = load_data(args)
   members = 1 if args.option == 'single' else args.members
@@ -310,7 +311,8 @@ def run_transfer(args) -> dict[str, Any]:
     # What the floored penalty charged along the forecast's own path: the
     # disagreement above the floor, per counted step.
     m = raw['arrays']['model']
-    excess = np.maximum(m['disagreement'] - opts['penalty_floor'], 0.0)
+    excess = np.asarray(disagreement_excess(m['disagreement'],
+                                            opts['penalty_floor']))
     res['model']['disagreement_excess_mean'] = float(
         (excess * m['alive']).sum() / max(m['alive'].sum(), 1))
   eval_s = time.perf_counter() - t0

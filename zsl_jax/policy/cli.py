@@ -13,9 +13,9 @@ sizes on a CPU take hours); options you set override the preset's.
 
 ``--members K`` fits an ensemble instead of one model; ``--member``,
 ``--disagreement-penalty``, ``--penalty-floor``, ``--disagreement-threshold``,
-``--halt-penalty``, ``--dataset-starts`` and ``--fall-margin`` (also flags of ``zsl train``) set
-the model env's uncertainty options (``zsl_jax.policy.model_env``); the
-last two need no ensemble.
+``--halt-penalty``, ``--dataset-starts`` and ``--fall-margin`` (also flags
+of ``zsl train``) set the model env's uncertainty options
+(``zsl_jax.policy.model_env``); the last two need no ensemble.
 """
 
 from __future__ import annotations

@@ -134,7 +134,8 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
     per label, 'xy' [E, T + 1, 2], 'z' [E, T + 1] (both frozen once the
     episode is done), 'z_full' [E, T + 1] (not frozen: the policy acts on
     until T), 'alive' [E, T], 'rewards' [E, T] (``others`` under their
-    names; an ensemble's 'model' also 'disagreement' [E, T], 0 once done). ``json_summary`` drops the arrays.
+    names; an ensemble's 'model' also 'disagreement' [E, T], 0 once
+    done). ``json_summary`` drops the arrays.
 
   Raises:
     ValueError: the policy is of another robot or sensor layout, the task is

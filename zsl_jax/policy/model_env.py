@@ -141,6 +141,19 @@ def initial_states(dataset) -> np.ndarray:
   return np.concatenate(starts, axis=0).astype(np.float32)
 
 
+def disagreement_excess(disagreement, floor: float = 0.0):
+  """What the disagreement penalty charges: max(0, disagreement - floor).
+
+  Args:
+    disagreement: the members' disagreement, any shape (jax or numpy).
+    floor: ``penalty_floor``; 0 charges all of it.
+
+  Returns:
+    An array of the disagreement's shape.
+  """
+  return jnp.maximum(disagreement - floor, 0.0) if floor else disagreement
+
+
 def check_fall_margin(margin: Sequence[float]) -> tuple[float, float]:
   """(height, pitch) as floats; ValueError unless two numbers >= 0."""
   values = tuple(float(v) for v in margin)
@@ -415,9 +428,8 @@ class ModelEnv(brax_base.Env):
     done = jnp.where(finite, done, 1.0)
     reward = task_reward
     if self.disagreement_penalty:
-      excess = (jnp.maximum(disagreement - self.penalty_floor, 0.0)
-                if self.penalty_floor else disagreement)
-      reward = reward - self.disagreement_penalty * excess
+      reward = reward - self.disagreement_penalty * disagreement_excess(
+          disagreement, self.penalty_floor)
     halted = None
     if self.disagreement_threshold is not None:
       halted = disagreement > self.disagreement_threshold

@@ -2,8 +2,8 @@
 
 The device count is fixed when jax starts, so each run is a process of its
 own (tests/sharding_worker.py) with
-``--xla_force_host_platform_device_count=N`` added to ``$XLA_FLAGS``; the runs start
-together and each test waits for its own.
+``--xla_force_host_platform_device_count=N`` added to ``$XLA_FLAGS``; the
+runs start together and each test waits for its own.
 """
 
 import json

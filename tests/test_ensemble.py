@@ -248,13 +248,22 @@ def test_resume_and_divergence(ens3, split, tmp_path):
 
 
 def test_bootstrap(split):
-  starts = np.arange(20).reshape(10, 2)
+  # 10 rows of 4 window starts each, as all_starts lays them out.
+  starts = np.stack(np.meshgrid(np.arange(10), np.arange(4), indexing='ij'),
+                    -1).reshape(-1, 2)
   b = bootstrap_starts(starts, 3, seed=0)
-  assert b.shape == (3, 10, 2)
-  assert all(set(map(tuple, m)) <= set(map(tuple, starts)) for m in b)
+  assert b.shape == (3, 40, 2)
+  for m in b:
+    rows, counts = np.unique(m[:, 0], return_counts=True)
+    assert np.all(counts % 4 == 0)  # whole rows: every start of a drawn row
+    assert len(rows) < 10  # drawn with replacement: some rows left out
+    for r in rows:  # each drawn row's starts are that row's, all of them
+      ts = m[m[:, 0] == r, 1]
+      assert sorted(set(ts)) == [0, 1, 2, 3]
   assert not np.array_equal(b[0], b[1])  # each member its own resample
-  assert len({tuple(r) for r in b[0]}) < 10  # with replacement
   np.testing.assert_array_equal(b, bootstrap_starts(starts, 3, seed=0))
+  uneven = starts[starts[:, 1] < np.where(starts[:, 0] < 5, 4, 2)]
+  assert bootstrap_starts(uneven, 2, seed=0).shape == (2, len(uneven), 2)
   one = dataclasses.replace(FIT, max_epochs=1)
   model, history = fit_ensemble(*split, SMALL, one, num_members=2,
                                 bootstrap=True)

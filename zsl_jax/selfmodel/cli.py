@@ -85,7 +85,7 @@ def add_ensemble_args(p) -> None:
                  '(default 1: one model)')
   p.add_argument('--bootstrap', action='store_true',
                  help='each ensemble member fits its own resample (with '
-                 'replacement) of the training windows')
+                 'replacement) of the training rows (whole trajectories)')
 
 
 def config_overrides(args, prefix: str = ''

@@ -399,11 +399,37 @@ def _vmapped_eval(one):
 
 def bootstrap_starts(starts: np.ndarray, num_members: int, seed: int
                      ) -> np.ndarray:
-  """[K, M, 2]: per member M window starts drawn with replacement."""
+  """[K, M, 2]: per member a bootstrap of the data's rows, as window starts.
+
+  Each member draws as many rows (whole trajectories, ``starts[:, 0]``) as
+  the data has, with replacement, and keeps every window start of each
+  drawn row, once per draw. Rows, not single windows: windows of one row
+  overlap in all but a step, so a resample of window starts leaves every
+  tuple in the data about as often as before, and members that differ only
+  in that see the same dynamics. A row left out is data the member never
+  saw, which is what makes members disagree where the data is thin.
+
+  Args:
+    starts: [M, 2] (row, t) window starts (``training.all_starts``).
+    num_members: K.
+    seed: the fit's seed; member k's draw is fixed by (seed, k).
+
+  Returns:
+    [K, M, 2]: M starts per member, so that members stack for ``vmap``
+    (exact where rows have the same number of starts, as ``all_starts``
+    gives; otherwise M are drawn from the member's rows).
+  """
+  starts = np.asarray(starts)
+  rows, inverse = np.unique(starts[:, 0], return_inverse=True)
+  by_row = [np.flatnonzero(inverse == r) for r in range(len(rows))]
   out = []
   for k in range(num_members):
     rng = np.random.default_rng([seed, k, 0xB007])
-    out.append(starts[rng.integers(0, len(starts), len(starts))])
+    drawn = rng.integers(0, len(rows), len(rows))
+    idx = np.concatenate([by_row[r] for r in drawn])
+    if len(idx) != len(starts):  # rows of unequal length
+      idx = rng.choice(idx, len(starts), replace=True)
+    out.append(starts[idx])
   return np.stack(out)
 
 
@@ -417,7 +443,7 @@ def fit_ensemble(train, val, model_config: SelfModelConfig | None = None,
   """Fits K self-models together in one jitted, vmapped epoch.
 
   Every member has its own init key and minibatch order (and, with
-  ``bootstrap``, its own resample of the training windows); all share the
+  ``bootstrap``, its own resample of the training rows); all share the
   normaliser, the data on device and the validation windows. Each member
   keeps its own best-validation params; the fit stops once every member has
   gone ``patience`` epochs without improving (so K = 1 stops where ``fit``
@@ -433,7 +459,8 @@ def fit_ensemble(train, val, model_config: SelfModelConfig | None = None,
     fit_config: how to fit; default ``FitConfig()``.
     num_members: K.
     bootstrap: each member draws its windows from its own resample (with
-      replacement) of the training windows, instead of from all of them.
+      replacement) of the training rows (whole trajectories:
+      :func:`bootstrap_starts`), instead of from all of them.
     out_dir: checkpoint folder; a fit there is resumed.
     progress_fn: called as ``progress_fn(epoch, metrics)`` after each epoch
       (per-member lists).

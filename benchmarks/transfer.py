@@ -113,9 +113,10 @@ def load_data(args):
 
 def model_configs(args, train, val):
   from zsl_jax.selfmodel import FitConfig, SelfModelConfig
+  prior = {'prior_scale': args.prior_scale} if args.prior_scale else {}
   if args.tiny:
     return (SelfModelConfig(hidden_size=TINY['hidden'],
-                            decoder_layers=(TINY['hidden'],)),
+                            decoder_layers=(TINY['hidden'],), **prior),
             FitConfig(seq_len=TINY['seq_len'], batch_size=32, max_epochs=2,
                       windows_per_epoch=256, val_windows=128,
                       val_batch_size=128, patience=2, seed=args.seed))
@@ -124,13 +125,20 @@ def model_configs(args, train, val):
                        len(val.window_starts(n))):
     n //= 2  # random hopper episodes rarely last 100 steps
   extra = {'max_epochs': args.fit_epochs} if args.fit_epochs else {}
-  return SelfModelConfig(), FitConfig(seq_len=n, seed=args.seed, **extra)
+  return SelfModelConfig(**prior), FitConfig(seq_len=n, seed=args.seed,
+                                             **extra)
 
 
 def data_tag(args) -> str:
   """'' for the paper's independent random actions, else '_rho<RHO>'."""
   rho = np.atleast_1d(getattr(args, 'action_correlation', 0.0))
   return '_rho' + '-'.join(f'{v:g}' for v in rho) if rho.any() else ''
+
+
+def model_tag(args) -> str:
+  """The data's tag, then '_prior<BETA>' for a randomized prior."""
+  prior = getattr(args, 'prior_scale', None)
+  return data_tag(args) + (f'_prior{prior:g}' if prior else '')
 
 
 def model_name(members: int, bootstrap: bool, seed: int, tag: str = '') -> str:
@@ -149,7 +157,7 @@ def get_model(args, train, val, members: int) -> tuple[Any, dict[str, Any]]:
   from zsl_jax import selfmodel
   bootstrap = args.bootstrap and members > 1
   path = os.path.join(args.model_dir, args.robot,
-                      model_name(members, bootstrap, args.seed, data_tag(args)))
+                      model_name(members, bootstrap, args.seed, model_tag(args)))
   rec_path = os.path.join(path, 'fit_record.json')
   fingerprint = train.fingerprint()
   if os.path.isdir(os.path.join(path, 'selfmodel')) and os.path.exists(
@@ -451,8 +459,10 @@ def _settings(record: dict[str, Any]) -> dict[str, Any]:
   out.update({f'model_env.{k}': v for k, v in opts.items()})
   out.update({f'ppo.{k}': v for k, v in
               (record.get('ppo_config') or {}).items() if k != 'seed'})
-  out.update({f'model.{k}': v for k, v in
-              (fit.get('model_config') or {}).items()})
+  if fit.get('model_config'):  # through from_dict: newer fields' defaults
+    from zsl_jax.selfmodel import SelfModelConfig
+    out.update({f'model.{k}': v for k, v in SelfModelConfig.from_dict(
+        fit['model_config']).to_dict().items()})
   out.update({f'fit.{k}': v for k, v in
               (fit.get('fit_config') or {}).items() if k != 'seed'})
   return out
@@ -639,6 +649,9 @@ def parse(argv=None) -> argparse.Namespace:
                  help='ensemble size K (default 5; 3 with --tiny)')
   p.add_argument('--bootstrap', action='store_true',
                  help='bootstrap the ensemble members\' windows')
+  p.add_argument('--prior-scale', type=float, default=None,
+                 help='randomized prior of each model (SelfModelConfig.'
+                 'prior_scale; name the variant with --label)')
   p.add_argument('--member', choices=('mean', 'episode', 'step'),
                  default=None, help='override the option\'s member choice')
   p.add_argument('--penalty', type=float, default=None,
@@ -724,7 +737,7 @@ def result_name(args: argparse.Namespace) -> str:
   tiny = '_tiny' if args.tiny else ''
   if args.prepare:
     members = 1 if args.option == 'single' else args.members
-    model = model_name(members, args.bootstrap, args.seed, data_tag(args))
+    model = model_name(members, args.bootstrap, args.seed, model_tag(args))
     return f'prepare_{args.robot}_{model}{tiny}.json'
   if args.time_fit:
     return f'time_fit_{args.robot}{tiny}.json'

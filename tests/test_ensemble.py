@@ -211,6 +211,42 @@ def test_save_load_round_trip(ens3, single, split, tmp_path):
     fit_ensemble(train, val, SMALL, FIT, num_members=2, out_dir=out)
 
 
+def test_randomized_prior(split, tmp_path):
+  """A prior keeps its random init through a fit (weight decay on), differs
+  per member, enters the prediction times beta, and saves with the model."""
+  from zsl_jax.selfmodel.ensemble import ensemble_initial_state
+  train, val = split
+  cfg = dataclasses.replace(SMALL, prior_scale=1.0)
+  fcfg = dataclasses.replace(FIT, max_epochs=2, weight_decay=0.1)
+  out = str(tmp_path / 'prior')
+  model, _ = fit_ensemble(train, val, cfg, fcfg, num_members=3, out_dir=out)
+  assert set(model.params) == {'corrector', 'predictor', 'decoder', 'prior'}
+  init = ensemble_initial_state(model.config, fcfg, 3)['params']
+  assert _same(model.params['prior'], init['prior'])  # untouched ...
+  assert _max_diff(model.params['decoder'], init['decoder']) > 1e-3  # ...
+  prior = model.params['prior']['out']['kernel']  # [K, 16, D]
+  assert float(jnp.abs(prior[0] - prior[1]).max()) > 1e-2  # one per member
+  # The prediction is the trained decoder's plus beta times the prior's:
+  # linear in beta (imagine feeds no decoded state back into the GRUs).
+  s0, acts = jnp.asarray(val.obs[:, 0]), jnp.asarray(val.actions[:, :5])
+  at = lambda beta: dataclasses.replace(model, config=dataclasses.replace(
+      model.config, prior_scale=beta)).imagine(s0, acts)
+  step = at(2.0) - at(1.0)
+  assert float(jnp.abs(step).mean()) > 1e-2
+  no_prior = dataclasses.replace(model, params={
+      k: v for k, v in model.params.items() if k != 'prior'},
+      config=dataclasses.replace(model.config, prior_scale=0.0))
+  np.testing.assert_allclose(no_prior.imagine(s0, acts), at(1.0) - step,
+                             rtol=1e-4, atol=1e-4)
+  loaded = load(out)
+  assert loaded.config.prior_scale == 1.0
+  assert _same(loaded.params, model.params)
+  # Without a prior the params tree is what it always was.
+  assert 'prior' not in SelfModel.create(
+      SMALL.for_data('hopper', (), train.obs.shape[-1],
+                     train.actions.shape[-1]), jax.random.PRNGKey(0)).params
+
+
 class _Interrupt(Exception):
   pass
 
@@ -522,12 +558,14 @@ def test_cli_fit_members_and_flags(tmp_path, capsys):
   assert cli.main(['fit', '--data', path, '--out', str(out), '--epochs', '2',
                    '--batch-size', '16', '--seq-len', '20', '--hidden', '16',
                    '--windows-per-epoch', '64', '--members', '2',
-                   '--no-progress']) == 0
+                   '--prior-scale', '0.5', '--no-progress']) == 0
   assert 'disagreement' in capsys.readouterr().out
   report = json.loads((out / 'open_loop_error.json').read_text())
   assert report['fit']['num_members'] == 2 and 'members' in report
   assert report['disagreement']['quantiles']['0.99'] > 0
+  assert report['model_config']['prior_scale'] == 0.5
   assert isinstance(load(str(out)), EnsembleModel)
+  assert 'prior' in load(str(out)).params
   parser = cli.build_parser()
   args = parser.parse_args(['train', '--model', 'm', '--task', 'walk',
                             '--member', 'step', '--dataset-starts', '0.5'])

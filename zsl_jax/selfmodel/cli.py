@@ -28,7 +28,7 @@ _FIT_OPTIONS = {
     'windows_per_epoch': 'windows_per_epoch', 'grad_clip': 'grad_clip',
     'lr_schedule': 'lr_schedule', 'weight_decay': 'weight_decay',
 }
-_MODEL_OPTIONS = {'hidden': 'hidden_size'}
+_MODEL_OPTIONS = {'hidden': 'hidden_size', 'prior_scale': 'prior_scale'}
 
 
 def register(subparsers) -> None:
@@ -74,6 +74,10 @@ def add_config_args(p, prefix: str = '', ensemble: bool = True) -> None:
                  help='decoder hidden widths, comma separated (e.g. 256)')
   p.add_argument(f('target'), choices=('delta', 'state'), default=None,
                  help='decoder predicts the change of state or the state')
+  p.add_argument(f('prior-scale'), type=float, default=None,
+                 help='randomized prior: a fixed random decoder, times this, '
+                 'added to each model\'s (ensemble members disagree off the '
+                 'data; default 0: none)')
   if ensemble:
     add_ensemble_args(p)
 

@@ -63,6 +63,12 @@ class SelfModelConfig:
       Changes win the first step (the anchor carries the state), but their
       errors integrate over the open loop; predicting the state is better
       from 10 steps on, which is what imagined rollouts need.
+    prior_scale: beta of a randomized prior function per model (see
+      ``SelfModelNet``): a fixed random decoder whose output, times beta, is
+      added to the trained one's. In an ensemble each member draws its own
+      prior, so the members differ where the data did not make them cancel
+      it; for members that agree where they are all wrong (humanoid, RESULTS
+      "Bootstrapped members"). 0 (default): none.
   """
 
   robot: str = ''
@@ -72,6 +78,7 @@ class SelfModelConfig:
   hidden_size: int = 256
   decoder_layers: tuple[int, ...] = (256,)
   predict_delta: bool = False
+  prior_scale: float = 0.0
 
   def __post_init__(self):
     # Lists from JSON or a user become tuples, so the config stays hashable
@@ -79,6 +86,8 @@ class SelfModelConfig:
     object.__setattr__(self, 'sensor_names', tuple(self.sensor_names))
     object.__setattr__(self, 'decoder_layers',
                        tuple(int(w) for w in self.decoder_layers))
+    if self.prior_scale < 0:
+      raise ValueError(f'prior_scale must be >= 0, got {self.prior_scale}')
     if self.hidden_size < 1:
       raise ValueError(f'hidden_size must be positive, got {self.hidden_size}')
     if self.sensor_names and self.state_size and len(
@@ -113,7 +122,8 @@ class SelfModelConfig:
   def net(self) -> SelfModelNet:
     return SelfModelNet(hidden_size=self.hidden_size,
                         decoder_layers=self.decoder_layers,
-                        state_size=self.state_size)
+                        state_size=self.state_size,
+                        prior_scale=float(self.prior_scale))
 
 
 @struct.dataclass

@@ -86,10 +86,12 @@ class Decoder(nn.Module):
   Attributes:
     layers: hidden layer widths (ReLU).
     out_size: D.
+    out_init_scale: variance scale of the output layer's init.
   """
 
   layers: Sequence[int]
   out_size: int
+  out_init_scale: float = 0.1
 
   @nn.compact
   def __call__(self, h: jax.Array) -> jax.Array:
@@ -100,7 +102,7 @@ class Decoder(nn.Module):
     # mean state, or the last state when predicting changes).
     return nn.Dense(self.out_size, name='out',
                     kernel_init=nn.initializers.variance_scaling(
-                        0.1, 'fan_in', 'truncated_normal'))(h)
+                        self.out_init_scale, 'fan_in', 'truncated_normal'))(h)
 
 
 GRU_CELLS = {'fused': GRUCell, 'flax': nn.GRUCell}
@@ -115,18 +117,28 @@ class SelfModelNet(nn.Module):
     state_size: D.
     gru: 'fused' (:class:`GRUCell`) or 'flax' (``nn.GRUCell``): the same
       function and parameters, computed with two matmuls or six.
+    prior_scale: beta of a randomized prior function (Osband et al., 2018):
+      a second decoder, kept at its random init, whose output times beta is
+      added to the trained decoder's. 0 (default): no prior, and no
+      ``prior`` params.
   """
 
   hidden_size: int
   decoder_layers: Sequence[int]
   state_size: int
   gru: str = 'fused'
+  prior_scale: float = 0.0
 
   def setup(self):
     cell = GRU_CELLS[self.gru]
     self.corrector = cell(features=self.hidden_size)
     self.predictor = cell(features=self.hidden_size)
     self.decoder = Decoder(tuple(self.decoder_layers), self.state_size)
+    if self.prior_scale:
+      # Full-size output init: the prior is meant to be felt where the
+      # trained decoder has not learnt to cancel it (off the data).
+      self.prior = Decoder(tuple(self.decoder_layers), self.state_size,
+                           out_init_scale=1.0)
 
   def correct(self, h: jax.Array, state: jax.Array) -> jax.Array:
     """Folds an observation in. h: [..., H], state: [..., D] -> [..., H]."""
@@ -140,7 +152,13 @@ class SelfModelNet(nn.Module):
 
   def decode(self, h: jax.Array) -> jax.Array:
     """h: [..., H] -> [..., D]."""
-    return self.decoder(h)
+    out = self.decoder(h)
+    if self.prior_scale:
+      # No gradient: the prior's params keep their init (their Adam updates
+      # are exactly 0; make_optimizer keeps weight decay off them), and the
+      # GRUs are not pushed to steer h by it either.
+      out = out + self.prior_scale * jax.lax.stop_gradient(self.prior(h))
+    return out
 
   def __call__(self, h, state, action):
     # Only for init: touches every sub-network once.

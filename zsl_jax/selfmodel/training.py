@@ -120,6 +120,14 @@ class FitConfig:
 _RESUMABLE = ('max_epochs', 'patience', 'learning_rate', 'grad_clip')
 
 
+def _trainable_mask(params):
+  """True for every param leaf but a randomized prior's (``params['prior']``,
+  at any depth: an ensemble's params have the same tree)."""
+  def trainable(path, _):
+    return not any(getattr(k, 'key', None) == 'prior' for k in path)
+  return jax.tree_util.tree_map_with_path(trainable, params)
+
+
 def make_optimizer(fit_config: FitConfig) -> optax.GradientTransformation:
   """Global-norm clipping, then Adam (AdamW with weight decay)."""
   lr = fit_config.learning_rate
@@ -128,7 +136,9 @@ def make_optimizer(fit_config: FitConfig) -> optax.GradientTransformation:
         lr, fit_config.max_epochs * fit_config.num_batches,
         alpha=fit_config.lr_final_fraction)
   if fit_config.weight_decay:
-    opt = optax.adamw(lr, weight_decay=fit_config.weight_decay)
+    # A randomized prior's params stay at their init: no decay on them.
+    opt = optax.adamw(lr, weight_decay=fit_config.weight_decay,
+                      mask=_trainable_mask)
   else:
     opt = optax.adam(lr)
   return optax.chain(optax.clip_by_global_norm(fit_config.grad_clip), opt)
@@ -349,7 +359,9 @@ def _check_resume(record, config, fit_config, train, val, out_dir,
           f'{where} was fitted on other {part} data (fingerprint '
           f'{record["fingerprints"][part]}, this data {ds.fingerprint()}); '
           'use another out_dir to fit on new data')
-  if record['model_config'] != config.to_dict():
+  # Through from_dict: a checkpoint from before a config field existed
+  # holds that field's default.
+  if SelfModelConfig.from_dict(record['model_config']) != config:
     raise ValueError(f'{where} has model config {record["model_config"]}, '
                      f'not {config.to_dict()}; use another out_dir')
   old = {k: v for k, v in record['fit_config'].items() if k not in _RESUMABLE}

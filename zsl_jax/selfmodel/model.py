@@ -68,7 +68,8 @@ class SelfModelConfig:
       added to the trained one's. In an ensemble each member draws its own
       prior, so the members differ where the data did not make them cancel
       it; for members that agree where they are all wrong (humanoid, RESULTS
-      "Bootstrapped members"). 0 (default): none.
+      "Bootstrapped members"; at beta 1 it moved them apart a little, not
+      enough: RESULTS "Randomized prior functions"). 0 (default): none.
   """
 
   robot: str = ''

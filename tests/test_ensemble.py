@@ -263,6 +263,14 @@ def test_resume_and_divergence(ens3, split, tmp_path):
   with pytest.raises(_Interrupt):
     fit_ensemble(train, val, SMALL, FIT, num_members=3, out_dir=out,
                  progress_fn=stop)
+  # Resume it as a checkpoint written before prior_scale existed: its
+  # record's model config lacks the field, which reads as the default (0).
+  records = list(pathlib.Path(out).glob('train/*/record/metadata'))
+  assert records
+  for f in records:
+    record = json.loads(f.read_text())
+    assert record['model_config'].pop('prior_scale') == 0.0
+    f.write_text(json.dumps(record))
   again, h2 = fit_ensemble(train, val, SMALL, FIT, num_members=3,
                            out_dir=out)
   assert h2['resumed_from'] == 2 and h2['val_seq'] == hist['val_seq']
@@ -270,6 +278,13 @@ def test_resume_and_divergence(ens3, split, tmp_path):
   assert json.loads(json.dumps(outcome)) == outcome
   assert len(outcome['best_val']) == 3 and outcome['resumed_from'] == 2
   assert _same(again.params, whole.params)
+  # The same for a saved model whose meta predates the field.
+  meta = pathlib.Path(out) / 'selfmodel' / 'meta' / 'metadata'
+  saved = json.loads(meta.read_text())
+  assert saved['config'].pop('prior_scale') == 0.0
+  meta.write_text(json.dumps(saved))
+  old = load(out)
+  assert old.config == again.config and _same(old.params, again.params)
   # A learning rate that blows every member up: the fit stops, warns and
   # keeps the params of the epoch before.
   more = dataclasses.replace(FIT, max_epochs=4, patience=4,

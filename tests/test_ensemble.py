@@ -298,7 +298,7 @@ def test_resume_and_divergence(ens3, split, tmp_path):
   assert len(h3['val_seq']) == 3 and _same(model.params, whole.params)
 
 
-def test_bootstrap(split):
+def test_bootstrap(split, tmp_path):
   # 10 rows of 4 window starts each, as all_starts lays them out.
   starts = np.stack(np.meshgrid(np.arange(10), np.arange(4), indexing='ij'),
                     -1).reshape(-1, 2)
@@ -316,10 +316,28 @@ def test_bootstrap(split):
   uneven = starts[starts[:, 1] < np.where(starts[:, 0] < 5, 4, 2)]
   assert bootstrap_starts(uneven, 2, seed=0).shape == (2, len(uneven), 2)
   one = dataclasses.replace(FIT, max_epochs=1)
+  out = str(tmp_path / 'boot')
   model, history = fit_ensemble(*split, SMALL, one, num_members=2,
-                                bootstrap=True)
+                                bootstrap=True, out_dir=out)
   assert history['bootstrap'] and model.num_members == 2
   assert np.all(np.isfinite(history['val_seq'][0]))
+  # The record says what was resampled; one without the key (written before
+  # it, perhaps by the old window-start bootstrap) resumes with a warning.
+  two = dataclasses.replace(one, max_epochs=2)
+  (f,) = pathlib.Path(out).glob('train/*/record/metadata')
+  record = json.loads(f.read_text())
+  assert record.pop('bootstrap_unit') == 'rows'
+  f.write_text(json.dumps(record))
+  with pytest.warns(UserWarning, match='does not record what its bootstrap'):
+    _, h2 = fit_ensemble(*split, SMALL, two, num_members=2, bootstrap=True,
+                         out_dir=out)
+  assert h2['resumed_from'] == 1 and len(h2['val_seq']) == 2
+  with warnings.catch_warnings(record=True) as caught:  # its own record has
+    warnings.simplefilter('always')                     # the key: silent
+    _, h3 = fit_ensemble(*split, SMALL, dataclasses.replace(one, max_epochs=3),
+                         num_members=2, bootstrap=True, out_dir=out)
+  assert h3['resumed_from'] == 2
+  assert not [w for w in caught if 'bootstrap' in str(w.message)]
 
 
 # -- the model env with planted members ----------------------------------------

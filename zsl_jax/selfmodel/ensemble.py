@@ -503,6 +503,8 @@ def fit_ensemble(train, val, model_config: SelfModelConfig | None = None,
       'model_config': config.to_dict(), 'fit_config': fit_config.to_dict(),
       'num_members': k_members, 'bootstrap': bool(bootstrap),
   }
+  if bootstrap:  # what a resample draws (training._check_resume reads it)
+    record_base['bootstrap_unit'] = training_lib.BOOTSTRAP_UNIT
 
   best_params, loop = training_lib.run_fit_loop(
       training_lib.Members(k_members), train, val, fit_config, state, starts,

@@ -15,6 +15,7 @@ import dataclasses
 import functools
 import math
 import time
+import warnings
 from typing import Any, Callable
 
 import jax
@@ -332,6 +333,11 @@ def _val_starts(val, fit_config: FitConfig) -> np.ndarray:
   return starts[pick].reshape(count // c, c, 2)
 
 
+# What an ensemble member's bootstrap resamples: whole rows (since 7db2be0;
+# before, window starts). Fit records hold it from 2026-12-18.
+BOOTSTRAP_UNIT = 'rows'
+
+
 def _kind(num_members: int | None, bootstrap: bool) -> str:
   if not num_members:
     return 'a single model'
@@ -347,6 +353,12 @@ def _check_resume(record, config, fit_config, train, val, out_dir,
   if theirs != (num_members, bool(bootstrap)):
     raise ValueError(f'{where} is of {_kind(*theirs)}, this fit is of '
                      f'{_kind(num_members, bootstrap)}; use another out_dir')
+  if bootstrap and record.get('bootstrap_unit') != BOOTSTRAP_UNIT:
+    # Fits before the key resampled window starts (or, from 7db2be0 on
+    # 2026-12-17, rows): the record cannot say which, so warn, not refuse.
+    warnings.warn(f'{where} does not record what its bootstrap resampled '
+                  '(fits before 2026-12-17 drew window starts); this resume '
+                  'draws whole rows for the remaining epochs', stacklevel=3)
   if record.get('robot') != train.robot:
     raise ValueError(f'{where} is of robot {record.get("robot")!r}, the data '
                      f'of {train.robot!r}; use another out_dir')

@@ -251,6 +251,19 @@ class _Interrupt(Exception):
   pass
 
 
+def _pop_json(path: pathlib.Path, *keys: str):
+  """Removes keys[-1] from the dict at keys[:-1] of the JSON file at path
+  (an orbax record or meta), as a file written before that key would lack
+  it; returns the removed value."""
+  data = json.loads(path.read_text())
+  node = data
+  for k in keys[:-1]:
+    node = node[k]
+  value = node.pop(keys[-1])
+  path.write_text(json.dumps(data))
+  return value
+
+
 def test_resume_and_divergence(ens3, split, tmp_path):
   whole, hist, _ = ens3
   train, val = split
@@ -268,9 +281,7 @@ def test_resume_and_divergence(ens3, split, tmp_path):
   records = list(pathlib.Path(out).glob('train/*/record/metadata'))
   assert records
   for f in records:
-    record = json.loads(f.read_text())
-    assert record['model_config'].pop('prior_scale') == 0.0
-    f.write_text(json.dumps(record))
+    assert _pop_json(f, 'model_config', 'prior_scale') == 0.0
   again, h2 = fit_ensemble(train, val, SMALL, FIT, num_members=3,
                            out_dir=out)
   assert h2['resumed_from'] == 2 and h2['val_seq'] == hist['val_seq']
@@ -280,9 +291,7 @@ def test_resume_and_divergence(ens3, split, tmp_path):
   assert _same(again.params, whole.params)
   # The same for a saved model whose meta predates the field.
   meta = pathlib.Path(out) / 'selfmodel' / 'meta' / 'metadata'
-  saved = json.loads(meta.read_text())
-  assert saved['config'].pop('prior_scale') == 0.0
-  meta.write_text(json.dumps(saved))
+  assert _pop_json(meta, 'config', 'prior_scale') == 0.0
   old = load(out)
   assert old.config == again.config and _same(old.params, again.params)
   # A learning rate that blows every member up: the fit stops, warns and
@@ -325,9 +334,7 @@ def test_bootstrap(split, tmp_path):
   # it, perhaps by the old window-start bootstrap) resumes with a warning.
   two = dataclasses.replace(one, max_epochs=2)
   (f,) = pathlib.Path(out).glob('train/*/record/metadata')
-  record = json.loads(f.read_text())
-  assert record.pop('bootstrap_unit') == 'rows'
-  f.write_text(json.dumps(record))
+  assert _pop_json(f, 'bootstrap_unit') == 'rows'
   with pytest.warns(UserWarning, match='does not record what its bootstrap'):
     _, h2 = fit_ensemble(*split, SMALL, two, num_members=2, bootstrap=True,
                          out_dir=out)

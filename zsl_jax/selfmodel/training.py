@@ -353,12 +353,6 @@ def _check_resume(record, config, fit_config, train, val, out_dir,
   if theirs != (num_members, bool(bootstrap)):
     raise ValueError(f'{where} is of {_kind(*theirs)}, this fit is of '
                      f'{_kind(num_members, bootstrap)}; use another out_dir')
-  if bootstrap and record.get('bootstrap_unit') != BOOTSTRAP_UNIT:
-    # Fits before the key resampled window starts (or, from 7db2be0 on
-    # 2026-12-17, rows): the record cannot say which, so warn, not refuse.
-    warnings.warn(f'{where} does not record what its bootstrap resampled '
-                  '(fits before 2026-12-17 drew window starts); this resume '
-                  'draws whole rows for the remaining epochs', stacklevel=3)
   if record.get('robot') != train.robot:
     raise ValueError(f'{where} is of robot {record.get("robot")!r}, the data '
                      f'of {train.robot!r}; use another out_dir')
@@ -383,6 +377,13 @@ def _check_resume(record, config, fit_config, train, val, out_dir,
     raise ValueError(f'{where} was run with other fit settings {diff} '
                      f'(checkpoint, now); only {", ".join(_RESUMABLE)} may '
                      'change on resume')
+  # Last, so that only a resume that goes ahead warns.
+  if bootstrap and record.get('bootstrap_unit') != BOOTSTRAP_UNIT:
+    # Fits before the key resampled window starts (or, from 7db2be0 on
+    # 2026-12-17, rows): the record cannot say which, so warn, not refuse.
+    warnings.warn(f'{where} does not record what its bootstrap resampled '
+                  '(fits before 2026-12-17 drew window starts); this resume '
+                  'draws whole rows for the remaining epochs', stacklevel=3)
 
 
 def checkpoint_tree(state: dict[str, Any], params, opt_state,

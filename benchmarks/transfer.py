@@ -38,7 +38,8 @@ on the same fitted model (and evaluates from the same starts).
 the compiling first). ``--summary DIR [DIR ...]`` builds the table from
 the JSON files of those folders: one row per label, mean ± std over its
 runs (every fit seed and PPO seed; runs of a label whose settings differ
-stay rows apart; ``--relabel OLD=NEW`` reads one label as another).
+stay rows apart, unless named by ``--pool-over KEY``; ``--relabel
+OLD=NEW`` reads one label as another).
 
   python benchmarks/transfer.py --robot halfcheetah --prepare --option single --seed 0
   python benchmarks/transfer.py --robot halfcheetah --prepare --option mean --seed 0
@@ -59,7 +60,7 @@ import os
 import sys
 import time
 from collections import defaultdict
-from typing import Any
+from typing import Any, Sequence
 
 import jax
 import numpy as np
@@ -468,12 +469,18 @@ def _settings(record: dict[str, Any]) -> dict[str, Any]:
   return out
 
 
-def _split_by_settings(label: str, runs: list) -> list[tuple[str, list]]:
+def _split_by_settings(label: str, runs: list, pool_over: Sequence[str] = ()
+                       ) -> list[tuple[str, list]]:
   """A label's runs, split where their settings differ (a default that
   changed between runs must not average two configurations); each part's
-  label names the settings that tell it apart."""
+  label names the settings that tell it apart. Settings named in
+  ``pool_over`` (a full key such as ``fit.max_epochs``, or its last part,
+  ``max_epochs``) do not split: runs the user chose to pool."""
   parts: dict[str, list] = {}
-  sets = [_settings(r) for r in runs]
+  pooled = set(pool_over)
+  sets = [{k: v for k, v in _settings(r).items()
+           if k not in pooled and k.split('.')[-1] not in pooled}
+          for r in runs]
   keys = sorted({k for st in sets for k in st})
   differ = [k for k in keys if len({json.dumps(st.get(k), sort_keys=True)
                                     for st in sets}) > 1]
@@ -485,7 +492,8 @@ def _split_by_settings(label: str, runs: list) -> list[tuple[str, list]]:
 
 
 def summarize(folders: str | list[str],
-              relabel: dict[str, str] | None = None) -> dict[str, Any]:
+              relabel: dict[str, str] | None = None,
+              pool_over: Sequence[str] = ()) -> dict[str, Any]:
   """Groups the transfer JSON files of one or more folders by (robot,
   task, label); a row's mean ± std runs over every fit seed and PPO seed in
   it. Runs of one label whose settings differ become rows of their own.
@@ -495,6 +503,14 @@ def summarize(folders: str | list[str],
     relabel: ``{old: new}``, labels read as others (runs of one setting
       named differently in two sessions pool; the files are not touched,
       and differing settings still split the row).
+    pool_over: settings that do not split a row (see
+      :func:`_split_by_settings`), e.g. ``('max_epochs',)`` to pool fits
+      capped at 10 and 12 epochs; the row's label no longer names them.
+
+  Returns:
+    ``rows`` (one per row of :func:`table`; besides the means and stds,
+    ``transfer_gap_median`` and ``gap_within_target``, [runs whose gap is
+    at most ``GAP_TARGET``, runs with a gap]) and ``time_fit``.
   """
   folders = [folders] if isinstance(folders, str) else list(folders)
   relabel = relabel or {}
@@ -518,7 +534,7 @@ def summarize(folders: str | list[str],
   rows = []
   split = [(robot, task, name, part)
            for (robot, task, label), runs in sorted(groups.items())
-           for name, part in _split_by_settings(label, runs)]
+           for name, part in _split_by_settings(label, runs, pool_over)]
   for robot, task, label, runs in split:
     row = {'robot': robot, 'task': task, 'label': label,
            'option': runs[0]['option'], 'members': runs[0]['members'],
@@ -538,6 +554,13 @@ def summarize(folders: str | list[str],
               'replay_10', 'model_penalised_return',
               'transfer_gap_penalised'):
       row[k], row[k + '_std'] = _mean_std([r.get(k) for r in runs])
+    gaps = [r['transfer_gap'] for r in runs
+            if r.get('transfer_gap') is not None]
+    # The gap's spread is heavy-tailed (a few runs at thousands of per cent):
+    # the median and the count within the target say what the mean cannot.
+    row['transfer_gap_median'] = float(np.median(gaps)) if gaps else None
+    row['gap_within_target'] = ([sum(g <= GAP_TARGET for g in gaps), len(gaps)]
+                                if gaps else None)
     penalised = [r for r in runs if r['model_penalised_return'] is not None]
     # How many runs' penalised forecast stayed at or below the MJX return.
     row['penalised_below_mjx'] = (
@@ -570,9 +593,11 @@ def summarize(folders: str | list[str],
 def table(summary: dict[str, Any]) -> str:
   lines = [
       '| robot | option | K | runs (fits) | MJX return | distance (m) | model '
-      'predicted | transfer gap | penalised forecast (≤ MJX) | its gap | '
-      'disagreement | replay error at 10 | distance / single | targets |',
-      '|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|']
+      'predicted | transfer gap | gap median (≤ 10 %) | penalised forecast '
+      '(≤ MJX) | its gap | disagreement | replay error at 10 | distance / '
+      'single | targets |',
+      '|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|'
+      '---|']
   for r in summary['rows']:
     ratio = r['distance_over_single']
     below = r['penalised_below_mjx']
@@ -584,6 +609,9 @@ def table(summary: dict[str, Any]) -> str:
                          r['transfer_gap_penalised_std'], pct=True)
     targets = ', '.join(f'{k} {"yes" if v else "no"}'
                         for k, v in r['targets'].items())
+    median, within = r.get('transfer_gap_median'), r.get('gap_within_target')
+    median = ('–' if median is None else
+              f'{100 * median:.1f} % ({within[0]}/{within[1]})')
     lines.append(
         f'| {r["robot"]} | {r["label"]} | {r["members"]} | '
         f'{len(r["runs"])} ({len(r["seeds"])}) | '
@@ -591,7 +619,7 @@ def table(summary: dict[str, Any]) -> str:
         f'{_fmt(r["distance"], r["distance_std"])} | '
         f'{_fmt(r["model_predicted_return"], r["model_predicted_return_std"])}'
         f' | {_fmt(r["transfer_gap"], r["transfer_gap_std"], pct=True)} | '
-        f'{penalised} | {penalised_gap} | '
+        f'{median} | {penalised} | {penalised_gap} | '
         f'{_fmt(r["model_disagreement"], r["model_disagreement_std"])} | '
         f'{_fmt(r["replay_10"], r["replay_10_std"])} | '
         f'{"n/a" if ratio is None else f"{ratio:.2f}"} | {targets} |')
@@ -708,6 +736,10 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--relabel', type=_relabel, action='append', default=[],
                  metavar='OLD=NEW', help='--summary: read label OLD as NEW '
                  '(repeatable; pools runs of one setting named differently)')
+  p.add_argument('--pool-over', action='append', default=[], metavar='KEY',
+                 help='--summary: a setting that does not split a row '
+                 '(repeatable; e.g. max_epochs pools fits of 10 and 12 '
+                 'epochs)')
   p.add_argument('--out', default=None, help='the table (markdown) here')
   p.add_argument('--json', default=None, help='the summary JSON here')
   p.add_argument('--force', action='store_true', help='redo a result file')
@@ -749,7 +781,7 @@ def result_name(args: argparse.Namespace) -> str:
 def main(argv=None) -> dict[str, Any]:
   args = parse(argv)
   if args.summary:
-    summary = summarize(args.summary, dict(args.relabel))
+    summary = summarize(args.summary, dict(args.relabel), args.pool_over)
     text = table(summary)
     print(text)
     if args.out:

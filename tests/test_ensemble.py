@@ -836,3 +836,25 @@ def test_transfer_summary_folders_and_settings(tmp_path):
   assert 'penalty10' not in rows and 'penalty [disagreement_penalty=1.0]' in rows
   with pytest.raises(SystemExit):
     bench.parse(['--summary', 'x', '--relabel', 'penalty10'])
+  # --pool-over: fits capped at other epochs pool when asked, not before.
+  path = tmp_path / 'a' / 'penalty10_3.json'
+  rec = json.loads(path.read_text())
+  rec['fit']['fit_config']['max_epochs'] = 10
+  rec['transfer_gap'] = 0.5
+  path.write_text(json.dumps(rec))
+  folders = [str(tmp_path / 'a'), str(tmp_path / 'b')]
+  labels = {r['label'] for r in bench.summarize(
+      folders, {'penalty10': 'penalty'})['rows']}
+  assert 'penalty [max_epochs=10, disagreement_penalty=10.0]' in labels
+  for key in ('max_epochs', 'fit.max_epochs'):
+    rows = {r['label']: r for r in bench.summarize(
+        folders, {'penalty10': 'penalty'}, pool_over=[key])['rows']}
+    row = rows['penalty [disagreement_penalty=10.0]']
+    assert row['seeds'] == [1, 2, 3]
+    # gaps 0, 0, 0.5: median 0, two of three within the 10 % target
+    assert row['transfer_gap_median'] == 0.0
+    assert row['gap_within_target'] == [2, 3]
+  out = tmp_path / 'pooled.md'
+  bench.main(['--summary', *folders, '--relabel', 'penalty10=penalty',
+              '--pool-over', 'max_epochs', '--out', str(out)])
+  assert '| 16.7 ± 28.9 % | 0.0 % (2/3) |' in out.read_text()

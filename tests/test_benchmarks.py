@@ -304,3 +304,40 @@ def test_ppo_speed_pipeline_tiny(mods, tmp_path):
   assert _finite(m['wall_s'], m['mjx_return'], q['wall_s'])
   assert isinstance(q['reached'], bool)
   assert q['real_steps'] <= q['max_real_steps']
+
+
+def test_sensor_screen_adds_imu_columns(tmp_path):
+  """benchmarks/sensor_screen.py: the patched layout (its own process)
+  records gyro rates and a unit heading vector beside the paper's columns,
+  the fit reads the variant's columns, and the summary tables it."""
+  import subprocess
+  import sys
+  work = tmp_path / 'screen'
+  subprocess.run([sys.executable, str(BENCH / 'sensor_screen.py'), '--tiny',
+                  '--variant', 'gyro_yaw', '--work-dir', str(work)],
+                 check=True, capture_output=True, text=True)
+  screen = _load('sensor_screen')
+  (path,) = work.glob('screen_*_tiny.json')
+  r = json.loads(path.read_text())
+  from zsl_jax import envs
+  paper = list(envs.sensor_spec('ant').names)
+  assert r['sensors'] == paper + list(screen.EXTRA)
+  assert r['train_tuples'] == 20 * 60
+  assert set(r['scores']) == {'model', 'linear', 'stays'}
+  assert all(math.isfinite(v) for v in
+             r['scores']['model']['paper_columns'].values())
+  (data,) = work.glob('data_*.npz')
+  with np.load(data) as z:
+    obs = z['obs']
+  d = len(paper)
+  # The heading is a unit vector; the rates move under random actions.
+  np.testing.assert_allclose(obs[..., d + 3] ** 2 + obs[..., d + 4] ** 2, 1,
+                             atol=1e-5)
+  assert obs[..., d:d + 3].std(axis=(0, 1)).min() > 0.05
+  text = screen.summary([str(work)])
+  assert '| ant | gyro_yaw | 1,200 | 1 |' in text
+  assert '| ant | gyro_yaw: stays |' in text
+  # Patching after an env is built would leave that env's layout stale.
+  envs.make('hopper')
+  with pytest.raises(RuntimeError, match='before the sensors'):
+    screen.install_extra_sensors('ant')

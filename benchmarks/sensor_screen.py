@@ -132,10 +132,14 @@ def run(args) -> dict[str, Any]:
     horizons = (1, 2, 5, 10)
   else:
     model_cfg = SelfModelConfig()
-    fit_cfg = FitConfig(seq_len=100, seed=args.seed,
+    fit_cfg = FitConfig(seq_len=args.seq_len, seed=args.seed,
                         max_epochs=args.fit_epochs)
     horizons = HORIZONS
-  out_dir = os.path.join(args.work_dir, f'fit_{tag}_{args.variant}_s{args.seed}')
+  # The fit's window length names its files only where it is not the
+  # default's (so earlier results keep their names).
+  fit_tag = (f'{args.variant}_s{args.seed}' +
+             ('' if args.tiny or args.seq_len == 100 else f'_n{args.seq_len}'))
+  out_dir = os.path.join(args.work_dir, f'fit_{tag}_{fit_tag}')
   t0 = time.perf_counter()
   model, hist = selfmodel.fit(train, val, model_cfg, fit_cfg, out_dir=out_dir,
                               progress=args.progress)
@@ -152,13 +156,14 @@ def run(args) -> dict[str, Any]:
   from zsl_jax.selfmodel.training import fit_outcome
   result = {'kind': 'sensor_screen', 'robot': args.robot,
             'variant': args.variant, 'seed': args.seed, 'rows': rows,
+            'seq_len': int(fit_cfg.seq_len),
             'steps_per_row': steps, 'data_seed': args.data_seed,
             'train_tuples': int(train.num_tuples),
             'data_fingerprint': full.fingerprint(), 'sensors': names,
             'fit': fit_outcome(hist), 'fit_seconds': fit_seconds,
             'fit_config': fit_cfg.to_dict(), 'scores': scores,
             'versions': data_lib.versions(), 'tiny': bool(args.tiny)}
-  name = f'screen_{tag}_{args.variant}_s{args.seed}{"_tiny" if args.tiny else ""}.json'
+  name = f'screen_{tag}_{fit_tag}{"_tiny" if args.tiny else ""}.json'
   from zsl_jax.jsonio import write_json
   write_json(os.path.join(args.work_dir, name), result)
   print(table([result]))
@@ -170,10 +175,11 @@ def table(results: list[dict[str, Any]]) -> str:
   shown = [h for h in SHOWN if all(str(h) in r['scores']['model']
                                    ['paper_columns'] for r in results)]
   head = '/'.join(str(h) for h in shown)
-  lines = [f'| robot | variant | train tuples | fit seed | best epoch | paper '
-           f'columns at {head} | vel_x at {head} | pitch at {head} |',
-           '|---|---|---:|---:|---:|---|---|---|']
+  lines = [f'| robot | variant | train tuples | window n | fit seed | best '
+           f'epoch | paper columns at {head} | vel_x at {head} | pitch at '
+           f'{head} |', '|---|---|---:|---:|---:|---:|---|---|---|']
   for r in sorted(results, key=lambda r: (r['robot'], r['rows'],
+                                          r.get('seq_len', 100),
                                           r['variant'], r['seed'])):
     for k in ('model', 'linear', 'stays'):
       s = r['scores'][k]
@@ -182,7 +188,8 @@ def table(results: list[dict[str, Any]]) -> str:
                         for h in shown) for n in ('vel_x', 'pitch')]
       label = r['variant'] if k == 'model' else f'{r["variant"]}: {k}'
       lines.append(f'| {r["robot"]} | {label} | {r["train_tuples"]:,} | '
-                   f'{r["seed"]} | {r["fit"]["best_epoch"]} | {cols} | '
+                   f'{r.get("seq_len", 100)} | {r["seed"]} | '
+                   f'{r["fit"]["best_epoch"]} | {cols} | '
                    f'{dims[0]} | {dims[1]} |')
   return '\n'.join(lines)
 
@@ -208,6 +215,8 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--rows', type=int, default=105,
                  help='random rollouts of 1,000 steps (105: 100,000 train)')
   p.add_argument('--fit-epochs', type=int, default=8)
+  p.add_argument('--seq-len', type=int, default=100,
+                 help="the fit's open-loop window n (L_seq's horizon)")
   p.add_argument('--work-dir', default='runs/sensor_screen')
   p.add_argument('--summary', nargs='+', default=None, metavar='DIR')
   p.add_argument('--out', default=None, help='--summary: the table here')

@@ -335,7 +335,7 @@ def test_sensor_screen_adds_imu_columns(tmp_path):
                              atol=1e-5)
   assert obs[..., d:d + 3].std(axis=(0, 1)).min() > 0.05
   text = screen.summary([str(work)])
-  assert '| ant | gyro_yaw | 1,200 | 1 |' in text
+  assert '| ant | gyro_yaw | 1,200 | 10 | 1 |' in text
   assert '| ant | gyro_yaw: stays |' in text
   # Patching after an env is built would leave that env's layout stale.
   envs.make('hopper')

@@ -25,7 +25,8 @@ Sizes are benchmarks/transfer.py's (105 rows of 1,000 random steps, 1 row in
 ``--rows`` for more data. The best epoch is chosen on the validation L_seq
 of all the variant's columns (the fit's monitor), extras included: a caveat
 for ``yaw``, whose columns drift. One JSON per (variant, seed, rows) in
---work-dir; CPU is enough (about 150 s an epoch on 2 cores).
+--work-dir; CPU is enough (about 150 s an epoch on 2 cores). Humanoid's
+random episodes are shorter than 100 steps: give it ``--seq-len 25``.
 
   python benchmarks/sensor_screen.py --variant paper --fit-epochs 8
   python benchmarks/sensor_screen.py --variant gyro --fit-epochs 8

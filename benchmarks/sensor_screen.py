@@ -104,7 +104,9 @@ def run(args) -> dict[str, Any]:
   from zsl_jax import data as data_lib
   from zsl_jax import selfmodel
   from zsl_jax.selfmodel import FitConfig, SelfModelConfig
+  from zsl_jax.jsonio import write_json
   from zsl_jax.selfmodel.evaluation import evaluate
+  from zsl_jax.selfmodel.training import fit_outcome
 
   rows, steps = ((TINY['rows'], TINY['steps']) if args.tiny
                  else (args.rows, 1000))
@@ -154,7 +156,6 @@ def run(args) -> dict[str, Any]:
         'paper_columns': {h: float(np.mean([per_dim[h][n] for n in paper]))
                           for h in per_dim},
         'base': {h: {n: per_dim[h][n] for n in base} for h in per_dim}}
-  from zsl_jax.selfmodel.training import fit_outcome
   result = {'kind': 'sensor_screen', 'robot': args.robot,
             'variant': args.variant, 'seed': args.seed, 'rows': rows,
             'seq_len': int(fit_cfg.seq_len),
@@ -165,7 +166,6 @@ def run(args) -> dict[str, Any]:
             'fit_config': fit_cfg.to_dict(), 'scores': scores,
             'versions': data_lib.versions(), 'tiny': bool(args.tiny)}
   name = f'screen_{tag}_{fit_tag}{"_tiny" if args.tiny else ""}.json'
-  from zsl_jax.jsonio import write_json
   write_json(os.path.join(args.work_dir, name), result)
   print(table([result]))
   return result

@@ -610,7 +610,7 @@ def table(summary: dict[str, Any]) -> str:
     targets = ', '.join(f'{k} {"yes" if v else "no"}'
                         for k, v in r['targets'].items())
     median, within = r.get('transfer_gap_median'), r.get('gap_within_target')
-    median = ('–' if median is None else
+    median = ('n/a' if median is None else
               f'{100 * median:.1f} % ({within[0]}/{within[1]})')
     lines.append(
         f'| {r["robot"]} | {r["label"]} | {r["members"]} | '

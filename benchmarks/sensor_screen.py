@@ -23,13 +23,17 @@ per base dimension, beside the linear and "stays" baselines. The variants:
 Sizes are benchmarks/transfer.py's (105 rows of 1,000 random steps, 1 row in
 21 held out, fit seed --seed, hidden 256, 100-step windows), with
 ``--rows`` for more data. The best epoch is chosen on the validation L_seq
-of all the variant's columns (the fit's monitor), extras included: a caveat
-for ``yaw``, whose columns drift. One JSON per (variant, seed, rows) in
+of all the variant's columns (the fit's monitor), extras included (a caveat
+for ``yaw``, whose columns drift), or with ``--monitor paper`` on the
+paper's columns only (``FitConfig.monitor_columns``). ``--base-weight W``
+weighs the base's columns (velocity, roll, pitch, height) W times a joint's
+in the training losses (``FitConfig.column_weights``). One JSON per (variant, seed, rows) in
 --work-dir; CPU is enough (about 150 s an epoch on 2 cores). Humanoid's
 random episodes are shorter than 100 steps: give it ``--seq-len 25``.
 
   python benchmarks/sensor_screen.py --variant paper --fit-epochs 8
   python benchmarks/sensor_screen.py --variant gyro --fit-epochs 8
+  python benchmarks/sensor_screen.py --variant gyro_yaw --monitor paper --base-weight 4
   python benchmarks/sensor_screen.py --summary runs/sensor_screen
   python benchmarks/sensor_screen.py --tiny --variant gyro     # CPU smoke run
 """
@@ -138,17 +142,24 @@ def run(args) -> dict[str, Any]:
     fit_cfg = FitConfig(seq_len=args.seq_len, seed=args.seed,
                         max_epochs=args.fit_epochs)
     horizons = HORIZONS
+  base = [n for n in paper if not n.startswith(('qpos:', 'qvel:'))]
+  fit_cfg = dataclasses.replace(
+      fit_cfg,
+      monitor_columns=tuple(paper) if args.monitor == 'paper' else (),
+      column_weights=tuple((n, args.base_weight) for n in base
+                           if args.base_weight != 1))
   # The fit's window length names its files only where it is not the
   # default's (so earlier results keep their names).
   fit_tag = (f'{args.variant}_s{args.seed}' +
-             ('' if args.tiny or args.seq_len == 100 else f'_n{args.seq_len}'))
+             ('' if args.tiny or args.seq_len == 100 else f'_n{args.seq_len}') +
+             ('_mpaper' if args.monitor == 'paper' else '') +
+             (f'_bw{args.base_weight:g}' if args.base_weight != 1 else ''))
   out_dir = os.path.join(args.work_dir, f'fit_{tag}_{fit_tag}')
   t0 = time.perf_counter()
   model, hist = selfmodel.fit(train, val, model_cfg, fit_cfg, out_dir=out_dir,
                               progress=args.progress)
   fit_seconds = time.perf_counter() - t0
   rep = evaluate(model, val, horizons=horizons, train=train)
-  base = [n for n in paper if not n.startswith(('qpos:', 'qvel:'))]
   scores = {}
   for k in ('model', 'linear', 'stays'):
     per_dim = rep[k]['per_dim']
@@ -158,6 +169,7 @@ def run(args) -> dict[str, Any]:
         'base': {h: {n: per_dim[h][n] for n in base} for h in per_dim}}
   result = {'kind': 'sensor_screen', 'robot': args.robot,
             'variant': args.variant, 'seed': args.seed, 'rows': rows,
+            'monitor': args.monitor, 'base_weight': args.base_weight,
             'seq_len': int(fit_cfg.seq_len),
             'steps_per_row': steps, 'data_seed': args.data_seed,
             'train_tuples': int(train.num_tuples),
@@ -181,18 +193,27 @@ def table(results: list[dict[str, Any]]) -> str:
            f'{head} |', '|---|---|---:|---:|---:|---:|---|---|---|']
   for r in sorted(results, key=lambda r: (r['robot'], r['rows'],
                                           r.get('seq_len', 100),
-                                          r['variant'], r['seed'])):
+                                          r['variant'], _fit_label(r),
+                                          r['seed'])):
     for k in ('model', 'linear', 'stays'):
       s = r['scores'][k]
       cols = ', '.join(f'{s["paper_columns"][str(h)]:.3f}' for h in shown)
       dims = [', '.join(f'{s["base"][str(h)].get(n, float("nan")):.3f}'
                         for h in shown) for n in ('vel_x', 'pitch')]
-      label = r['variant'] if k == 'model' else f'{r["variant"]}: {k}'
+      label = r['variant'] + _fit_label(r)
+      label = label if k == 'model' else f'{label}: {k}'
       lines.append(f'| {r["robot"]} | {label} | {r["train_tuples"]:,} | '
                    f'{r.get("seq_len", 100)} | {r["seed"]} | '
                    f'{r["fit"]["best_epoch"]} | {cols} | '
                    f'{dims[0]} | {dims[1]} |')
   return '\n'.join(lines)
+
+
+def _fit_label(r: dict[str, Any]) -> str:
+  """How the fit differs from the paper's loss and monitor ('' if not)."""
+  out = ' (monitor: paper columns)' if r.get('monitor') == 'paper' else ''
+  w = r.get('base_weight', 1)
+  return out + (f' (base weight {w:g})' if w != 1 else '')
 
 
 def summary(folders: list[str]) -> str:
@@ -218,6 +239,12 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--fit-epochs', type=int, default=8)
   p.add_argument('--seq-len', type=int, default=100,
                  help="the fit's open-loop window n (L_seq's horizon)")
+  p.add_argument('--monitor', choices=('all', 'paper'), default='all',
+                 help="the best epoch's validation L_seq over all the "
+                 "variant's columns, or over the paper's only")
+  p.add_argument('--base-weight', type=float, default=1.0,
+                 help="the base's columns' weight in the training losses "
+                 '(a joint column: 1)')
   p.add_argument('--work-dir', default='runs/sensor_screen')
   p.add_argument('--summary', nargs='+', default=None, metavar='DIR')
   p.add_argument('--out', default=None, help='--summary: the table here')

@@ -309,12 +309,14 @@ def test_ppo_speed_pipeline_tiny(mods, tmp_path):
 def test_sensor_screen_adds_imu_columns(tmp_path):
   """benchmarks/sensor_screen.py: the patched layout (its own process)
   records gyro rates and a unit heading vector beside the paper's columns,
-  the fit reads the variant's columns, and the summary tables it."""
+  the fit reads the variant's columns (monitored on the paper's, the base
+  weighted), and the summary tables it."""
   import subprocess
   import sys
   work = tmp_path / 'screen'
   subprocess.run([sys.executable, str(BENCH / 'sensor_screen.py'), '--tiny',
-                  '--variant', 'gyro_yaw', '--work-dir', str(work)],
+                  '--variant', 'gyro_yaw', '--work-dir', str(work),
+                  '--monitor', 'paper', '--base-weight', '3'],
                  check=True, capture_output=True, text=True)
   screen = _load('sensor_screen')
   (path,) = work.glob('screen_*_tiny.json')
@@ -323,6 +325,10 @@ def test_sensor_screen_adds_imu_columns(tmp_path):
   paper = list(envs.sensor_spec('ant').names)
   assert r['sensors'] == paper + list(screen.EXTRA)
   assert r['train_tuples'] == 20 * 60
+  base = [n for n in paper if not n.startswith(('qpos:', 'qvel:'))]
+  assert r['fit_config']['monitor_columns'] == paper
+  assert r['fit_config']['column_weights'] == [[n, 3.0] for n in base]
+  assert len(base) == 6 and r['fit']['monitor'] == 'seq'
   assert set(r['scores']) == {'model', 'linear', 'stays'}
   assert all(math.isfinite(v) for v in
              r['scores']['model']['paper_columns'].values())
@@ -335,8 +341,9 @@ def test_sensor_screen_adds_imu_columns(tmp_path):
                              atol=1e-5)
   assert obs[..., d:d + 3].std(axis=(0, 1)).min() > 0.05
   text = screen.summary([str(work)])
-  assert '| ant | gyro_yaw | 1,200 | 10 | 1 |' in text
-  assert '| ant | gyro_yaw: stays |' in text
+  label = 'gyro_yaw (monitor: paper columns) (base weight 3)'
+  assert f'| ant | {label} | 1,200 | 10 | 1 |' in text
+  assert f'| ant | {label}: stays |' in text
   # Patching after an env is built would leave that env's layout stale.
   envs.make('hopper')
   with pytest.raises(RuntimeError, match='before the sensors'):

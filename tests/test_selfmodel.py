@@ -359,10 +359,14 @@ def test_cli_fit(split, tmp_path, capsys):
   out = tmp_path / 'run'
   rc = cli.main(['fit', '--data', path, '--out', str(out), '--epochs', '2',
                  '--batch-size', '16', '--seq-len', '20', '--hidden', '16',
-                 '--windows-per-epoch', '64', '--no-progress'])
+                 '--windows-per-epoch', '64', '--no-progress',
+                 '--column-weights', 'vel_x=3', '--monitor-columns',
+                 'vel_x,z'])
   assert rc == 0
   report = json.loads((out / 'open_loop_error.json').read_text())
   assert report['fit']['epochs_run'] == 2
+  assert report['fit_config']['column_weights'] == [['vel_x', 3.0]]
+  assert report['fit_config']['monitor_columns'] == ['vel_x', 'z']
   assert report['model_config']['hidden_size'] == 16
   assert report['fit_config']['learning_rate'] == FitConfig().learning_rate
   assert (out / 'open_loop_error.png').stat().st_size > 1000
@@ -370,6 +374,10 @@ def test_cli_fit(split, tmp_path, capsys):
   rc = cli.main(['fit', '--data', path, '--out', str(tmp_path / 'r2'),
                  '--seq-len', '500', '--no-progress'])
   assert rc == 2 and 'seq_len' in capsys.readouterr().err
+  rc = cli.main(['fit', '--data', path, '--out', str(tmp_path / 'r3'),
+                 '--seq-len', '20', '--column-weights', 'gyro_x=2',
+                 '--no-progress'])
+  assert rc == 2 and 'not a sensor' in capsys.readouterr().err
 
 
 @pytest.mark.parametrize('extra', [[], ['--members', '2', '--verbose']])
@@ -439,3 +447,114 @@ def test_epoch_line_one_model_and_members():
   # An ensemble's per-member lists: their mean.
   k = dict(m, val_seq=[0.1, 0.3], train_loss=[1.0, 2.0])
   assert 'loss 1.5 ' in epoch_line(0, k) and 'val_seq 0.2 ' in epoch_line(0, k)
+
+
+# -- column weights and monitor columns ------------------------------------------
+def test_column_weights_and_per_column_losses(model, split):
+  train, _ = split
+  starts = jnp.asarray(all_starts(train, 10)[:64])
+  s0, acts, tg = data_lib.gather_windows(train.obs, train.actions,
+                                         train.next_obs, starts, 10)
+  mask = jnp.ones((64, 10), bool).at[:7, 4:].set(False)
+  batch = losses.normalize_batch(model.normalizer, s0, acts, tg, mask)
+  call = lambda **kw: losses.selfmodel_loss(
+      model.params, batch, config=model.config, normalizer=model.normalizer,
+      **kw)
+  plain, pm = call(per_dim=True)
+  for k in ('recon', 'single', 'seq', 'loss'):
+    assert pm[f'{k}_per_dim'].shape == (D,)
+    # The columns' mean is the loss over all of them.
+    np.testing.assert_allclose(pm[f'{k}_per_dim'].mean(), pm[k], rtol=1e-5)
+  ones, _ = call(column_weights=losses.normalized_weights(np.ones(D)))
+  np.testing.assert_allclose(ones, plain, rtol=1e-6)
+  # Any weights: the mean of the weighted columns (weights scaled to mean 1).
+  raw = np.arange(1.0, D + 1)
+  w = losses.normalized_weights(raw)
+  np.testing.assert_allclose(w.mean(), 1.0, rtol=1e-6)
+  weighted, wm = call(column_weights=w)
+  for k in ('recon', 'single', 'seq'):
+    np.testing.assert_allclose(wm[k], np.mean(w * pm[f'{k}_per_dim']),
+                               rtol=1e-5)
+  assert not np.isclose(weighted, plain)
+  # One column alone: its own loss.
+  only = losses.normalized_weights(np.eye(D)[2])
+  np.testing.assert_allclose(call(column_weights=only)[1]['seq'],
+                             pm['seq_per_dim'][2], rtol=1e-5)
+
+
+def test_fit_config_columns_round_trip_and_checks(split):
+  cfg = dataclasses.replace(RESUME, column_weights=[['vel_x', 4]],
+                            monitor_columns=['vel_x', 'z'])
+  assert cfg.column_weights == (('vel_x', 4.0),)  # lists become tuples
+  hash(cfg)
+  assert FitConfig.from_dict(json.loads(json.dumps(cfg.to_dict()))) == cfg
+  w = np.asarray(cfg.weights_for(NAMES))
+  assert w.shape == (D,) and np.isclose(w.mean(), 1)
+  assert np.isclose(w[NAMES.index('vel_x')] / w[0], 4)
+  assert FitConfig().weights_for(NAMES) is None
+  assert list(cfg.monitor_index(NAMES)) == [NAMES.index('vel_x'),
+                                            NAMES.index('z')]
+  for bad in (dict(column_weights=(('vel_x', -1.0),)),
+              dict(column_weights=(('vel_x', 1.0), ('vel_x', 2.0))),
+              dict(monitor_columns=('z', 'z'))):
+    with pytest.raises(ValueError):
+      FitConfig(**bad)
+  train, val = split
+  seen = []
+  for bad in (dict(column_weights=(('gyro_x', 2.0),)),
+              dict(monitor_columns=('vel_x', 'sin_yaw')),
+              dict(column_weights=tuple((n, 0.0) for n in NAMES))):
+    with pytest.raises(ValueError, match='not a sensor|weight 0'):
+      fit(train, val, SMALL, dataclasses.replace(RESUME, **bad),
+          progress_fn=lambda e, m: seen.append(e))
+  assert not seen  # refused before the first epoch
+  from zsl_jax.selfmodel.cli import parse_column_weights
+  assert parse_column_weights('vel_x=5, qpos:thigh=0.5,') == (
+      ('vel_x', 5.0), ('qpos:thigh', 0.5))
+  for text in ('vel_x', 'vel_x=fast', '=3'):
+    with pytest.raises(ValueError, match='NAME=WEIGHT'):
+      parse_column_weights(text)
+
+
+def test_fit_monitors_only_the_named_columns(split, tmp_path):
+  from zsl_jax.selfmodel import training
+  train, val = split
+  cols = ('vel_x', 'z')
+  cfg = dataclasses.replace(RESUME, max_epochs=3, monitor_columns=cols,
+                            column_weights=(('vel_x', 3.0),))
+  out = str(tmp_path / 'cols')
+  # A checkpoint from before the two fields existed resumes: its record's
+  # fit_config lacks them, which means their defaults.
+  first = dataclasses.replace(cfg, max_epochs=1, monitor_columns=(),
+                              column_weights=())
+  fit(train, val, SMALL, first, out_dir=out)
+  path = pathlib.Path(out) / checkpoints.TRAIN_DIR / '1' / 'record' / 'metadata'
+  rec = json.loads(path.read_text())
+  del rec['fit_config']['column_weights'], rec['fit_config'][
+      'monitor_columns']
+  path.write_text(json.dumps(rec))
+  more = dataclasses.replace(first, max_epochs=2)
+  _, h = fit(train, val, SMALL, more, out_dir=out)
+  assert h['resumed_from'] == 1 and h['epochs_run'] == 2
+  # But another monitor is another fit.
+  with pytest.raises(ValueError, match='fit settings'):
+    fit(train, val, SMALL, dataclasses.replace(cfg, max_epochs=2),
+        out_dir=out)
+
+  model, hist = fit(train, val, SMALL, cfg)
+  config = model.config
+  vm = jax.device_get(training.make_eval_fn(config, cfg)(
+      model.params, model.normalizer,
+      tuple(jnp.asarray(x) for x in (val.obs, val.actions, val.next_obs,
+                                     val.dones)),
+      jnp.asarray(training._val_starts(val, cfg))))
+  idx = [NAMES.index(c) for c in cols]
+  want = float(np.mean(vm['seq_per_dim'][idx]))
+  # The best epoch was chosen on those columns' open-loop error...
+  np.testing.assert_allclose(hist['best_val'], want, rtol=1e-5)
+  np.testing.assert_allclose(
+      training.monitor_scores(vm, cfg, NAMES), [want], rtol=1e-6)
+  # ... not the whole state's, which the history keeps unweighted.
+  assert not np.isclose(want, vm['seq'])
+  np.testing.assert_allclose(hist['val_seq'][hist['best_epoch']], vm['seq'],
+                             rtol=1e-5)

@@ -69,6 +69,14 @@ def add_config_args(p, prefix: str = '', ensemble: bool = True) -> None:
   p.add_argument(f('patience'), type=int, default=None)
   p.add_argument(f('windows-per-epoch'), type=int, default=None)
   p.add_argument(f('grad-clip'), type=float, default=None)
+  p.add_argument(f('column-weights'), type=str, default=None,
+                 metavar='NAME=W,...',
+                 help='weigh these state columns so much in the training '
+                 'losses (others 1; scaled to mean 1), e.g. vel_x=5')
+  p.add_argument(f('monitor-columns'), type=str, default=None,
+                 metavar='NAME,...',
+                 help='pick the best epoch on the validation loss of only '
+                 'these columns (default: all)')
   p.add_argument(f('hidden'), type=int, default=None, help='GRU width')
   p.add_argument(f('decoder'), type=str, default=None,
                  help='decoder hidden widths, comma separated (e.g. 256)')
@@ -110,7 +118,31 @@ def config_overrides(args, prefix: str = ''
                        f'got {get("decoder")!r}') from None
   if get('target'):
     model_kw['predict_delta'] = get('target') == 'delta'
+  if get('column_weights'):
+    fit_kw['column_weights'] = parse_column_weights(
+        get('column_weights'), f'--{prefix}column-weights')
+  if get('monitor_columns'):
+    fit_kw['monitor_columns'] = tuple(
+        n.strip() for n in get('monitor_columns').split(',') if n.strip())
   return model_kw, fit_kw
+
+
+def parse_column_weights(text: str, flag: str = '--column-weights'
+                         ) -> tuple[tuple[str, float], ...]:
+  """``'vel_x=5,vel_y=2'`` -> ``(('vel_x', 5.0), ('vel_y', 2.0))``."""
+  out = []
+  for part in (p.strip() for p in text.split(',')):
+    if not part:
+      continue
+    name, eq, w = part.rpartition('=')
+    try:
+      out.append((name.strip(), float(w)))
+    except ValueError:
+      eq = ''
+    if not eq or not name.strip():
+      raise ValueError(f'{flag} takes NAME=WEIGHT pairs, comma separated; '
+                       f'got {part!r}')
+  return tuple(out)
 
 
 def configs_from_args(args) -> tuple[Any, Any]:

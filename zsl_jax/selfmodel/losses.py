@@ -11,6 +11,11 @@ All are MSE on normalised states:
 ``recon`` and ``single`` are taken at every valid step of each window (they
 cost one GRU step per tuple, as ``seq`` does), so all three see the same
 tuples. The total is their average.
+
+``column_weights`` weights the state columns inside every mean (to make a
+fit care more about, say, the base's velocity than the joints'); with
+``per_dim`` each loss also comes per column, unweighted, which a validation
+monitor over some columns reads (``FitConfig.monitor_columns``).
 """
 
 from __future__ import annotations
@@ -48,14 +53,36 @@ def normalize_batch(normalizer: Normalizer, states0, actions, targets, mask
           'mask': mask.astype(jnp.float32)}
 
 
-def _masked_mean(err: jax.Array, mask: jax.Array) -> jax.Array:
-  """err [B, n, D], mask [B, n] -> mean over valid steps and dims."""
+def _masked_mean(err: jax.Array, mask: jax.Array,
+                 weights: jax.Array | None = None) -> jax.Array:
+  """err [B, n, D], mask [B, n], weights [D] (mean 1) or None -> mean over
+  valid steps and (weighted) dims."""
+  if weights is not None:
+    err = err * weights
   per_step = jnp.mean(err, axis=-1)
   return jnp.sum(per_step * mask) / jnp.maximum(jnp.sum(mask), 1.0)
 
 
+def _masked_mean_per_dim(err: jax.Array, mask: jax.Array) -> jax.Array:
+  """err [B, n, D], mask [B, n] -> [D]: each column's mean over valid
+  steps (their mean is :func:`_masked_mean`'s)."""
+  return (jnp.sum(err * mask[..., None], axis=(0, 1)) /
+          jnp.maximum(jnp.sum(mask), 1.0))
+
+
+def normalized_weights(weights) -> jax.Array:
+  """Column weights [D] scaled to mean 1, so that weighting columns moves
+  the loss between them without changing its scale (grad clipping and the
+  learning rate keep their meaning)."""
+  w = jnp.asarray(weights, jnp.float32)
+  return w / jnp.mean(w)
+
+
 def selfmodel_loss(params, batch: Batch, *, config: SelfModelConfig,
-                   normalizer: Normalizer) -> tuple[jax.Array, dict[str, Any]]:
+                   normalizer: Normalizer,
+                   column_weights: jax.Array | None = None,
+                   per_dim: bool = False
+                   ) -> tuple[jax.Array, dict[str, Any]]:
   """Average of L_recon, L_single and L_seq.
 
   Args:
@@ -64,9 +91,14 @@ def selfmodel_loss(params, batch: Batch, *, config: SelfModelConfig,
       targets [B, n, D], mask [B, n].
     config: model config (static).
     normalizer: statistics (the change scale when predicting changes).
+    column_weights: [D] weights of the state columns in every loss (see
+      :func:`normalized_weights`); None: all 1.
+    per_dim: also return each loss per column (unweighted).
 
   Returns:
-    (total loss, metrics dict of scalars: loss, recon, single, seq).
+    (total loss, metrics dict of scalars: loss, recon, single, seq; with
+    ``per_dim`` also ``recon_per_dim``, ``single_per_dim``, ``seq_per_dim``
+    and ``loss_per_dim``, each [D]).
   """
   s0, actions = batch['states0'], batch['actions']
   targets, mask = batch['targets'], batch['mask']
@@ -81,13 +113,17 @@ def selfmodel_loss(params, batch: Batch, *, config: SelfModelConfig,
   h = observe_n(config, params, h0, inputs)
   recon = reconstruct_n(config, params, normalizer, h)
   _, single = predict_n(config, params, normalizer, h, actions)
-  l_recon = _masked_mean((recon - inputs) ** 2, mask)
-  l_single = _masked_mean((single - targets) ** 2, mask)
-
   # Open loop over the window (a lax.scan inside imagine_n).
   preds = imagine_n(config, params, normalizer, s0, actions)
-  l_seq = _masked_mean((preds - targets) ** 2, mask)
-
-  loss = (l_recon + l_single + l_seq) / 3.0
-  return loss, {'loss': loss, 'recon': l_recon, 'single': l_single,
-                'seq': l_seq}
+  errs = {'recon': (recon - inputs) ** 2, 'single': (single - targets) ** 2,
+          'seq': (preds - targets) ** 2}
+  metrics = {k: _masked_mean(e, mask, column_weights) for k, e in errs.items()}
+  loss = (metrics['recon'] + metrics['single'] + metrics['seq']) / 3.0
+  metrics['loss'] = loss
+  if per_dim:
+    dims = {f'{k}_per_dim': _masked_mean_per_dim(e, mask)
+            for k, e in errs.items()}
+    dims['loss_per_dim'] = (dims['recon_per_dim'] + dims['single_per_dim'] +
+                            dims['seq_per_dim']) / 3.0
+    metrics.update(dims)
+  return loss, metrics

@@ -60,6 +60,15 @@ class FitConfig:
     monitor: validation metric for best params and early stopping
       ('seq' open-loop, 'single', 'recon' or 'loss').
     std_floor: normaliser std floor, raw units.
+    column_weights: ``((sensor name, weight), ...)``: those state columns
+      weigh this much in the training losses (every other column 1; the
+      weights are scaled to mean 1, so the loss keeps its scale). E.g.
+      ``(('vel_x', 5.0),)`` for a walk reward's column. Validation metrics
+      stay unweighted. Empty (default): all columns alike, as the paper.
+    monitor_columns: sensor names: the monitor is the mean of its metric
+      over only these columns (e.g. the paper's, when extra sensors are fed
+      in as inputs whose own prediction should not pick the epoch). Empty
+      (default): every column.
   """
 
   seq_len: int = 100
@@ -78,8 +87,24 @@ class FitConfig:
   val_batch_size: int = 1024
   monitor: str = 'seq'
   std_floor: float = 1e-3
+  column_weights: tuple[tuple[str, float], ...] = ()
+  monitor_columns: tuple[str, ...] = ()
 
   def __post_init__(self):
+    # Lists from JSON or a user become tuples: the config stays hashable.
+    object.__setattr__(self, 'column_weights', tuple(
+        (str(n), float(w)) for n, w in self.column_weights))
+    object.__setattr__(self, 'monitor_columns',
+                       tuple(str(n) for n in self.monitor_columns))
+    names = [n for n, _ in self.column_weights]
+    if len(set(names)) != len(names):
+      raise ValueError(f'column_weights names a column twice: {names}')
+    if any(not (w >= 0 and math.isfinite(w)) for _, w in self.column_weights):
+      raise ValueError('column_weights must be finite and >= 0, got '
+                       f'{self.column_weights}')
+    if len(set(self.monitor_columns)) != len(self.monitor_columns):
+      raise ValueError('monitor_columns names a column twice: '
+                       f'{self.monitor_columns}')
     for k in ('seq_len', 'batch_size', 'max_epochs', 'windows_per_epoch',
               'val_windows', 'val_batch_size'):
       if int(getattr(self, k)) < 1:
@@ -106,12 +131,72 @@ class FitConfig:
     return max(1, self.windows_per_epoch // self.batch_size)
 
   def to_dict(self) -> dict[str, Any]:
-    return dataclasses.asdict(self)
+    d = dataclasses.asdict(self)
+    # As JSON gives them back, so a record compares equal to its config.
+    d['column_weights'] = [[n, w] for n, w in self.column_weights]
+    d['monitor_columns'] = list(self.monitor_columns)
+    return d
+
+  def weights_for(self, sensor_names) -> tuple[float, ...] | None:
+    """The column weights over ``sensor_names`` (mean 1), or None where
+    every column weighs alike.
+
+    Raises:
+      ValueError: a weighted name is not one of the data's sensors, or every
+        weight is 0.
+    """
+    if not self.column_weights:
+      return None
+    names = list(sensor_names)
+    w = np.ones(len(names))
+    for n, v in self.column_weights:
+      w[_column(names, n, 'column_weights')] = v
+    if not w.sum() > 0:
+      raise ValueError('column_weights leave every column at weight 0')
+    return tuple(float(x) for x in w / w.mean())
+
+  def monitor_index(self, sensor_names) -> np.ndarray | None:
+    """Indices of ``monitor_columns`` in ``sensor_names``, or None (all).
+
+    Raises:
+      ValueError: a name is not one of the data's sensors.
+    """
+    if not self.monitor_columns:
+      return None
+    names = list(sensor_names)
+    return np.array([_column(names, n, 'monitor_columns')
+                     for n in self.monitor_columns])
 
   @classmethod
   def from_dict(cls, d: dict[str, Any]) -> 'FitConfig':
     names = {f.name for f in dataclasses.fields(cls)}
     return cls(**{k: v for k, v in d.items() if k in names})
+
+
+def _column(names: list[str], name: str, field: str) -> int:
+  if name not in names:
+    raise ValueError(f'{field}: {name!r} is not a sensor of this data '
+                     f'({", ".join(names)})')
+  return names.index(name)
+
+
+def monitor_scores(metrics: dict[str, Any], fit_config: FitConfig,
+                   sensor_names) -> np.ndarray:
+  """The validation monitor of an evaluation's metrics: [1] for one model,
+  [K] for an ensemble's (whose metrics have a leading member axis).
+
+  Args:
+    metrics: from :func:`make_eval_fn`'s function (host arrays).
+    fit_config: its ``monitor`` and ``monitor_columns``.
+    sensor_names: the data's columns.
+  """
+  idx = fit_config.monitor_index(sensor_names)
+  if idx is None:
+    v = np.asarray(metrics[fit_config.monitor], np.float64)
+  else:
+    per_dim = np.asarray(metrics[f'{fit_config.monitor}_per_dim'], np.float64)
+    v = per_dim[..., idx].mean(axis=-1)
+  return np.atleast_1d(v)
 
 
 # Fields that may change when a fit resumes: they do not change what the
@@ -221,15 +306,19 @@ def make_epoch_fn(config: SelfModelConfig, fit_config: FitConfig,
   opt_fields = {k: getattr(fit_config, k) for k in names}
   return _epoch_fn(config, fit_config.seq_len, fit_config.batch_size,
                    fit_config.num_batches, tuple(sorted(opt_fields.items())),
-                   mesh)
+                   mesh, fit_config.weights_for(config.sensor_names))
 
 
 @functools.lru_cache(maxsize=16)
-def _epoch_fn(config, n, b, num_batches, opt_fields, mesh=None):
+def _epoch_fn(config, n, b, num_batches, opt_fields, mesh=None,
+              weights: tuple[float, ...] | None = None):
   opt = make_optimizer(FitConfig(**dict(opt_fields)))
+  column_weights = None if weights is None else jnp.asarray(weights,
+                                                            jnp.float32)
 
   def loss_fn(params, batch, normalizer):
-    return selfmodel_loss(params, batch, config=config, normalizer=normalizer)
+    return selfmodel_loss(params, batch, config=config, normalizer=normalizer,
+                          column_weights=column_weights)
 
   @jax.jit
   def run_epoch(params, opt_state, normalizer, arrays, starts, key):
@@ -280,7 +369,9 @@ def _epoch_fn(config, n, b, num_batches, opt_fields, mesh=None):
 
 def make_eval_fn(config: SelfModelConfig, fit_config: FitConfig):
   """A jitted ``fn(params, normalizer, arrays, starts [C, c, 2]) -> metrics``
-  averaging the losses over chunks of validation windows."""
+  averaging the losses over chunks of validation windows: unweighted (so
+  fits of other ``column_weights`` compare), each also per column
+  (``seq_per_dim`` [D], ...)."""
   return _eval_fn(config, fit_config.seq_len)
 
 
@@ -292,9 +383,11 @@ def _eval_fn(config, n):
     def one(chunk):
       batch = _windows_batch(arrays, chunk, n, normalizer)
       return selfmodel_loss(params, batch, config=config,
-                            normalizer=normalizer)[1]
+                            normalizer=normalizer, per_dim=True)[1]
 
-    return jax.tree_util.tree_map(jnp.mean, jax.lax.map(one, starts))
+    # Over the chunks only: a per-column metric keeps its columns.
+    return jax.tree_util.tree_map(lambda x: jnp.mean(x, axis=0),
+                                  jax.lax.map(one, starts))
 
   return run_eval
 
@@ -370,7 +463,9 @@ def _check_resume(record, config, fit_config, train, val, out_dir,
   if SelfModelConfig.from_dict(record['model_config']) != config:
     raise ValueError(f'{where} has model config {record["model_config"]}, '
                      f'not {config.to_dict()}; use another out_dir')
-  old = {k: v for k, v in record['fit_config'].items() if k not in _RESUMABLE}
+  # Through from_dict too: a field added since holds its default.
+  old = {k: v for k, v in FitConfig.from_dict(
+      record['fit_config']).to_dict().items() if k not in _RESUMABLE}
   new = {k: v for k, v in fit_config.to_dict().items() if k not in _RESUMABLE}
   if old != new:
     diff = {k: (old.get(k), new.get(k)) for k in new if old.get(k) != new[k]}
@@ -535,6 +630,9 @@ def run_fit_loop(members: Members, train, val, fit_config: FitConfig,
     ``monitor``, ``stop_reason``, ``resumed_from``, ``step``,
     ``epochs_run``).
   """
+  # Names checked now, not after the first epoch's minutes.
+  fit_config.monitor_index(train.sensor_names)
+  fit_config.weights_for(train.sensor_names)
   normalizer = state['normalizer']
   history: dict[str, Any] = {k: [] for k in (
       ['epoch'] + [f'train_{m}' for m in _METRICS] + ['grad_norm'] +
@@ -584,7 +682,7 @@ def run_fit_loop(members: Members, train, val, fit_config: FitConfig,
       vm = run_eval(new_params, normalizer, val_arrays, val_starts_d)
       tm, vm = jax.device_get((tm, vm))
       seconds = time.perf_counter() - t0
-      scores = np.atleast_1d(np.asarray(vm[fit_config.monitor], np.float64))
+      scores = monitor_scores(vm, fit_config, train.sensor_names)
       bad = ~(np.atleast_1d(np.asarray(tm['finite'], bool)) &
               np.isfinite(scores))
       if bad.any():

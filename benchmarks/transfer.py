@@ -120,14 +120,28 @@ def model_configs(args, train, val):
                             decoder_layers=(TINY['hidden'],), **prior),
             FitConfig(seq_len=TINY['seq_len'], batch_size=32, max_epochs=2,
                       windows_per_epoch=256, val_windows=128,
-                      val_batch_size=128, patience=2, seed=args.seed))
+                      val_batch_size=128, patience=2, seed=args.seed,
+                      **fit_column_options(args)))
   n = 100
   while n > 5 and not (len(train.window_starts(n)) and
                        len(val.window_starts(n))):
     n //= 2  # random hopper episodes rarely last 100 steps
   extra = {'max_epochs': args.fit_epochs} if args.fit_epochs else {}
+  extra.update(fit_column_options(args))
   return SelfModelConfig(**prior), FitConfig(seq_len=n, seed=args.seed,
                                              **extra)
+
+
+def fit_column_options(args) -> dict[str, Any]:
+  """FitConfig's column_weights and monitor_columns from the flags."""
+  from zsl_jax.selfmodel.cli import parse_column_weights
+  out: dict[str, Any] = {}
+  if getattr(args, 'column_weights', None):
+    out['column_weights'] = parse_column_weights(args.column_weights)
+  if getattr(args, 'monitor_columns', None):
+    out['monitor_columns'] = tuple(
+        n.strip() for n in args.monitor_columns.split(',') if n.strip())
+  return out
 
 
 def data_tag(args) -> str:
@@ -137,9 +151,17 @@ def data_tag(args) -> str:
 
 
 def model_tag(args) -> str:
-  """The data's tag, then '_prior<BETA>' for a randomized prior."""
+  """The data's tag, then '_prior<BETA>' for a randomized prior, '_cw...'
+  for column weights (``base=4`` -> ``_cw-base4``), '_mon...' for monitor
+  columns."""
   prior = getattr(args, 'prior_scale', None)
-  return data_tag(args) + (f'_prior{prior:g}' if prior else '')
+  tag = data_tag(args) + (f'_prior{prior:g}' if prior else '')
+  cols = fit_column_options(args)
+  if 'column_weights' in cols:
+    tag += '_cw' + ''.join(f'-{n}{w:g}' for n, w in cols['column_weights'])
+  if 'monitor_columns' in cols:
+    tag += '_mon' + ''.join(f'-{n}' for n in cols['monitor_columns'])
+  return tag.replace(':', '')
 
 
 def model_name(members: int, bootstrap: bool, seed: int, tag: str = '') -> str:
@@ -680,6 +702,13 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--prior-scale', type=float, default=None,
                  help='randomized prior of each model (SelfModelConfig.'
                  'prior_scale; name the variant with --label)')
+  p.add_argument('--column-weights', default=None, metavar='NAME=W,...',
+                 help='the fit weighs these columns so much (FitConfig.'
+                 'column_weights, e.g. base=4; name the variant with '
+                 '--label)')
+  p.add_argument('--monitor-columns', default=None, metavar='NAME,...',
+                 help="the fit's best epoch on these columns only (FitConfig."
+                 'monitor_columns)')
   p.add_argument('--member', choices=('mean', 'episode', 'step'),
                  default=None, help='override the option\'s member choice')
   p.add_argument('--penalty', type=float, default=None,

@@ -690,6 +690,16 @@ def test_transfer_benchmark_tiny(tmp_path):
   prep = bench.main(common + ['--prepare', '--option', 'single'])
   assert prep['members'] == 1 and not prep['fit']['cached']
   assert 'disagreement' not in prep['fit'] and prep['fit']['open_loop']
+  # Column weights and monitor columns: a model of its own.
+  prep = bench.main(common + ['--prepare', '--option', 'single',
+                              '--column-weights', 'base=3',
+                              '--monitor-columns', 'vel_x,qpos:thigh_joint'])
+  assert not prep['fit']['cached']
+  assert prep['fit']['fit_config']['column_weights'] == [['base', 3.0]]
+  assert prep['fit']['fit_config']['monitor_columns'] == [
+      'vel_x', 'qpos:thigh_joint']
+  assert (models / 'single_s0_cw-base3_mon-vel_x-qposthigh_joint' /
+          'fit_record.json').exists()
   timing = bench.main(common + ['--time-fit', '--time-members', '2',
                                 '--time-epochs', '2'])
   (row,) = timing['ensembles']

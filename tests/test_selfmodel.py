@@ -492,6 +492,17 @@ def test_fit_config_columns_round_trip_and_checks(split):
   assert w.shape == (D,) and np.isclose(w.mean(), 1)
   assert np.isclose(w[NAMES.index('vel_x')] / w[0], 4)
   assert FitConfig().weights_for(NAMES) is None
+  # Groups: the base's columns (not qpos:/qvel:), the joints'; later wins.
+  grouped = FitConfig(column_weights=(('base', 3.0), ('z', 0.0)),
+                      monitor_columns=('joints', 'vel_x'))
+  gw = np.asarray(grouped.weights_for(NAMES))
+  joint = np.array([n.startswith(('qpos:', 'qvel:')) for n in NAMES])
+  assert 0 < joint.sum() < D - 1
+  assert np.allclose(gw[joint], gw[joint][0]) and gw[NAMES.index('z')] == 0
+  base = ~joint & (np.array(NAMES) != 'z')
+  np.testing.assert_allclose(gw[base] / gw[joint][0], 3)
+  assert list(grouped.monitor_index(NAMES)) == sorted(
+      list(np.flatnonzero(joint)) + [NAMES.index('vel_x')])
   assert list(cfg.monitor_index(NAMES)) == [NAMES.index('vel_x'),
                                             NAMES.index('z')]
   for bad in (dict(column_weights=(('vel_x', -1.0),)),

@@ -63,12 +63,15 @@ class FitConfig:
     column_weights: ``((sensor name, weight), ...)``: those state columns
       weigh this much in the training losses (every other column 1; the
       weights are scaled to mean 1, so the loss keeps its scale). E.g.
-      ``(('vel_x', 5.0),)`` for a walk reward's column. Validation metrics
-      stay unweighted. Empty (default): all columns alike, as the paper.
-    monitor_columns: sensor names: the monitor is the mean of its metric
-      over only these columns (e.g. the paper's, when extra sensors are fed
-      in as inputs whose own prediction should not pick the epoch). Empty
-      (default): every column.
+      ``(('vel_x', 5.0),)`` for a walk reward's column; the name ``'base'``
+      stands for every column but the joints' (``qpos:``, ``qvel:``),
+      ``'joints'`` for those; later pairs override earlier ones. Validation
+      metrics stay unweighted. Empty (default): all columns alike, as the
+      paper.
+    monitor_columns: sensor names (or ``'base'``, ``'joints'``): the monitor
+      is the mean of its metric over only these columns (e.g. the paper's,
+      when extra sensors are fed in as inputs whose own prediction should
+      not pick the epoch). Empty (default): every column.
   """
 
   seq_len: int = 100
@@ -150,7 +153,7 @@ class FitConfig:
     names = list(sensor_names)
     w = np.ones(len(names))
     for n, v in self.column_weights:
-      w[_column(names, n, 'column_weights')] = v
+      w[_columns(names, n, 'column_weights')] = v
     if not w.sum() > 0:
       raise ValueError('column_weights leave every column at weight 0')
     return tuple(float(x) for x in w / w.mean())
@@ -164,8 +167,9 @@ class FitConfig:
     if not self.monitor_columns:
       return None
     names = list(sensor_names)
-    return np.array([_column(names, n, 'monitor_columns')
-                     for n in self.monitor_columns])
+    idx = [i for n in self.monitor_columns
+           for i in _columns(names, n, 'monitor_columns')]
+    return np.array(sorted(set(idx)))
 
   @classmethod
   def from_dict(cls, d: dict[str, Any]) -> 'FitConfig':
@@ -173,11 +177,19 @@ class FitConfig:
     return cls(**{k: v for k, v in d.items() if k in names})
 
 
-def _column(names: list[str], name: str, field: str) -> int:
+JOINT_PREFIXES = ('qpos:', 'qvel:')
+
+
+def _columns(names: list[str], name: str, field: str) -> list[int]:
+  """The indices ``name`` means: a sensor's, or a group's ('base': all but
+  the joints' columns; 'joints')."""
+  if name in ('base', 'joints') and name not in names:
+    joint = [n.startswith(JOINT_PREFIXES) for n in names]
+    return [i for i, j in enumerate(joint) if j == (name == 'joints')]
   if name not in names:
     raise ValueError(f'{field}: {name!r} is not a sensor of this data '
-                     f'({", ".join(names)})')
-  return names.index(name)
+                     f'({", ".join(names)}; or base, joints)')
+  return [names.index(name)]
 
 
 def monitor_scores(metrics: dict[str, Any], fit_config: FitConfig,

@@ -58,6 +58,7 @@ VARIANTS = {'paper': (), 'gyro': GYRO, 'yaw': YAW, 'gyro_yaw': EXTRA}
 HORIZONS = tuple(range(1, 11)) + (20, 50, 100)
 SHOWN = (1, 2, 5, 10, 50)
 TINY = dict(rows=21, steps=60, hidden=32, seq_len=10)
+DEFAULT_EPOCHS = 8
 
 
 def install_extra_sensors(robot: str) -> None:
@@ -154,7 +155,11 @@ def run(args) -> dict[str, Any]:
              ('' if args.tiny or args.seq_len == 100 else f'_n{args.seq_len}') +
              ('_mpaper' if args.monitor == 'paper' else '') +
              (f'_bw{args.base_weight:g}' if args.base_weight != 1 else ''))
+  # More --fit-epochs than an earlier run of the same settings resumes that
+  # fit (max_epochs may grow on resume; bit exact with one long fit); the
+  # result is a file of its own.
   out_dir = os.path.join(args.work_dir, f'fit_{tag}_{fit_tag}')
+  epochs = int(fit_cfg.max_epochs)
   t0 = time.perf_counter()
   model, hist = selfmodel.fit(train, val, model_cfg, fit_cfg, out_dir=out_dir,
                               progress=args.progress)
@@ -170,6 +175,7 @@ def run(args) -> dict[str, Any]:
   result = {'kind': 'sensor_screen', 'robot': args.robot,
             'variant': args.variant, 'seed': args.seed, 'rows': rows,
             'monitor': args.monitor, 'base_weight': args.base_weight,
+            'fit_epochs': epochs,
             'seq_len': int(fit_cfg.seq_len),
             'steps_per_row': steps, 'data_seed': args.data_seed,
             'train_tuples': int(train.num_tuples),
@@ -177,7 +183,8 @@ def run(args) -> dict[str, Any]:
             'fit': fit_outcome(hist), 'fit_seconds': fit_seconds,
             'fit_config': fit_cfg.to_dict(), 'scores': scores,
             'versions': data_lib.versions(), 'tiny': bool(args.tiny)}
-  name = f'screen_{tag}_{fit_tag}{"_tiny" if args.tiny else ""}.json'
+  more = '' if args.tiny or epochs == DEFAULT_EPOCHS else f'_e{epochs}'
+  name = f'screen_{tag}_{fit_tag}{more}{"_tiny" if args.tiny else ""}.json'
   write_json(os.path.join(args.work_dir, name), result)
   print(table([result]))
   return result
@@ -213,7 +220,10 @@ def _fit_label(r: dict[str, Any]) -> str:
   """How the fit differs from the paper's loss and monitor ('' if not)."""
   out = ' (monitor: paper columns)' if r.get('monitor') == 'paper' else ''
   w = r.get('base_weight', 1)
-  return out + (f' (base weight {w:g})' if w != 1 else '')
+  out += f' (base weight {w:g})' if w != 1 else ''
+  e = r.get('fit_epochs', DEFAULT_EPOCHS)
+  return out + (f' ({e} epochs)' if e != DEFAULT_EPOCHS and not r['tiny']
+                else '')
 
 
 def summary(folders: list[str]) -> str:
@@ -236,7 +246,7 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--data-seed', type=int, default=0)
   p.add_argument('--rows', type=int, default=105,
                  help='random rollouts of 1,000 steps (105: 100,000 train)')
-  p.add_argument('--fit-epochs', type=int, default=8)
+  p.add_argument('--fit-epochs', type=int, default=DEFAULT_EPOCHS)
   p.add_argument('--seq-len', type=int, default=100,
                  help="the fit's open-loop window n (L_seq's horizon)")
   p.add_argument('--monitor', choices=('all', 'paper'), default='all',

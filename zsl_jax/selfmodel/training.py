@@ -66,8 +66,9 @@ class FitConfig:
       ``(('vel_x', 5.0),)`` for a walk reward's column; the name ``'base'``
       stands for every column but the joints' (``qpos:``, ``qvel:``),
       ``'joints'`` for those; later pairs override earlier ones. Validation
-      metrics stay unweighted. Empty (default): all columns alike, as the
-      paper.
+      metrics and the monitor stay unweighted (name the columns in
+      ``monitor_columns`` to pick the epoch on them). Empty (default): all
+      columns alike, as the paper.
     monitor_columns: sensor names (or ``'base'``, ``'joints'``): the monitor
       is the mean of its metric over only these columns (e.g. the paper's,
       when extra sensors are fed in as inputs whose own prediction should

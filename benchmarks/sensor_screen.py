@@ -27,7 +27,8 @@ of all the variant's columns (the fit's monitor), extras included (a caveat
 for ``yaw``, whose columns drift), or with ``--monitor paper`` on the
 paper's columns only (``FitConfig.monitor_columns``). ``--base-weight W``
 weighs the base's columns (velocity, roll, pitch, height) W times a joint's
-in the training losses (``FitConfig.column_weights``). One JSON per (variant, seed, rows) in
+in the training losses (``FitConfig.column_weights``); ``--weight-decay``
+regularises the fit (AdamW). One JSON per (variant, seed, rows) in
 --work-dir; CPU is enough (about 150 s an epoch on 2 cores). Humanoid's
 random episodes are shorter than 100 steps: give it ``--seq-len 25``.
 
@@ -148,13 +149,15 @@ def run(args) -> dict[str, Any]:
       fit_cfg,
       monitor_columns=tuple(paper) if args.monitor == 'paper' else (),
       column_weights=tuple((n, args.base_weight) for n in base
-                           if args.base_weight != 1))
+                           if args.base_weight != 1),
+      weight_decay=args.weight_decay)
   # The fit's window length names its files only where it is not the
   # default's (so earlier results keep their names).
   fit_tag = (f'{args.variant}_s{args.seed}' +
              ('' if args.tiny or args.seq_len == 100 else f'_n{args.seq_len}') +
              ('_mpaper' if args.monitor == 'paper' else '') +
-             (f'_bw{args.base_weight:g}' if args.base_weight != 1 else ''))
+             (f'_bw{args.base_weight:g}' if args.base_weight != 1 else '') +
+             (f'_wd{args.weight_decay:g}' if args.weight_decay else ''))
   # More --fit-epochs than an earlier run of the same settings resumes that
   # fit (max_epochs may grow on resume; bit exact with one long fit); the
   # result is a file of its own.
@@ -175,7 +178,7 @@ def run(args) -> dict[str, Any]:
   result = {'kind': 'sensor_screen', 'robot': args.robot,
             'variant': args.variant, 'seed': args.seed, 'rows': rows,
             'monitor': args.monitor, 'base_weight': args.base_weight,
-            'fit_epochs': epochs,
+            'fit_epochs': epochs, 'weight_decay': args.weight_decay,
             'seq_len': int(fit_cfg.seq_len),
             'steps_per_row': steps, 'data_seed': args.data_seed,
             'train_tuples': int(train.num_tuples),
@@ -221,6 +224,8 @@ def _fit_label(r: dict[str, Any]) -> str:
   out = ' (monitor: paper columns)' if r.get('monitor') == 'paper' else ''
   w = r.get('base_weight', 1)
   out += f' (base weight {w:g})' if w != 1 else ''
+  wd = r.get('weight_decay', 0)
+  out += f' (weight decay {wd:g})' if wd else ''
   e = r.get('fit_epochs', DEFAULT_EPOCHS)
   return out + (f' ({e} epochs)' if e != DEFAULT_EPOCHS and not r['tiny']
                 else '')
@@ -255,6 +260,8 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--base-weight', type=float, default=1.0,
                  help="the base's columns' weight in the training losses "
                  '(a joint column: 1)')
+  p.add_argument('--weight-decay', type=float, default=0.0,
+                 help='AdamW weight decay of the fit (0: Adam, the default)')
   p.add_argument('--work-dir', default='runs/sensor_screen')
   p.add_argument('--summary', nargs='+', default=None, metavar='DIR')
   p.add_argument('--out', default=None, help='--summary: the table here')

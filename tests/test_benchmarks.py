@@ -316,7 +316,8 @@ def test_sensor_screen_adds_imu_columns(tmp_path):
   work = tmp_path / 'screen'
   subprocess.run([sys.executable, str(BENCH / 'sensor_screen.py'), '--tiny',
                   '--variant', 'gyro_yaw', '--work-dir', str(work),
-                  '--monitor', 'paper', '--base-weight', '3'],
+                  '--monitor', 'paper', '--base-weight', '3',
+                  '--weight-decay', '0.5'],
                  check=True, capture_output=True, text=True)
   screen = _load('sensor_screen')
   (path,) = work.glob('screen_*_tiny.json')
@@ -341,7 +342,9 @@ def test_sensor_screen_adds_imu_columns(tmp_path):
                              atol=1e-5)
   assert obs[..., d:d + 3].std(axis=(0, 1)).min() > 0.05
   text = screen.summary([str(work)])
-  label = 'gyro_yaw (monitor: paper columns) (base weight 3)'
+  assert r['fit_config']['weight_decay'] == 0.5
+  label = ('gyro_yaw (monitor: paper columns) (base weight 3) (weight decay '
+           '0.5)')
   assert f'| ant | {label} | 1,200 | 10 | 1 |' in text
   assert f'| ant | {label}: stays |' in text
   # Patching after an env is built would leave that env's layout stale.

@@ -26,6 +26,8 @@ fit hc_k5 $O/hc.npz halfcheetah --members 5 "${K[@]}"
 fit hc_4x $O/hc_big.npz halfcheetah
 fit ant_default $O/ant.npz ant
 fit ant_k5 $O/ant.npz ant --members 5 "${K[@]}"
+fit hc_wd1 $O/hc.npz halfcheetah --weight-decay 1   # session 33: 1 helped ant's CPU fit
+fit ant_wd1 $O/ant.npz ant --weight-decay 1
 wait
 python3 - "$O" <<'PY' | tee $O/table.txt
 import glob, json, os, re, sys

@@ -118,11 +118,12 @@ def model_configs(args, train, val):
   if args.tiny:
     return (SelfModelConfig(hidden_size=TINY['hidden'],
                             decoder_layers=(TINY['hidden'],), **prior),
-            FitConfig(seq_len=TINY['seq_len'], batch_size=32, max_epochs=2,
+            FitConfig(seq_len=getattr(args, 'fit_seq_len', None) or
+                      TINY['seq_len'], batch_size=32, max_epochs=2,
                       windows_per_epoch=256, val_windows=128,
                       val_batch_size=128, patience=2, seed=args.seed,
                       **fit_column_options(args)))
-  n = 100
+  n = getattr(args, 'fit_seq_len', None) or 100
   while n > 5 and not (len(train.window_starts(n)) and
                        len(val.window_starts(n))):
     n //= 2  # random hopper episodes rarely last 100 steps
@@ -133,9 +134,12 @@ def model_configs(args, train, val):
 
 
 def fit_column_options(args) -> dict[str, Any]:
-  """FitConfig's column_weights and monitor_columns from the flags."""
+  """FitConfig's weight_decay, column_weights and monitor_columns from the
+  flags."""
   from zsl_jax.selfmodel.cli import parse_column_weights
   out: dict[str, Any] = {}
+  if getattr(args, 'weight_decay', None):
+    out['weight_decay'] = args.weight_decay
   if getattr(args, 'column_weights', None):
     out['column_weights'] = parse_column_weights(args.column_weights)
   if getattr(args, 'monitor_columns', None):
@@ -151,12 +155,16 @@ def data_tag(args) -> str:
 
 
 def model_tag(args) -> str:
-  """The data's tag, then '_prior<BETA>' for a randomized prior, '_cw...'
-  for column weights (``base=4`` -> ``_cw-base4``), '_mon...' for monitor
-  columns."""
+  """The data's tag, then '_prior<BETA>' for a randomized prior, '_n<N>'
+  for --fit-seq-len, '_wd<W>' for weight decay, '_cw...' for column weights
+  (``base=4`` -> ``_cw-base4``), '_mon...' for monitor columns."""
   prior = getattr(args, 'prior_scale', None)
   tag = data_tag(args) + (f'_prior{prior:g}' if prior else '')
+  if getattr(args, 'fit_seq_len', None):
+    tag += f'_n{args.fit_seq_len}'
   cols = fit_column_options(args)
+  if 'weight_decay' in cols:
+    tag += f'_wd{cols["weight_decay"]:g}'
   if 'column_weights' in cols:
     tag += '_cw' + ''.join(f'-{n}{w:g}' for n, w in cols['column_weights'])
   if 'monitor_columns' in cols:
@@ -702,6 +710,11 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--prior-scale', type=float, default=None,
                  help='randomized prior of each model (SelfModelConfig.'
                  'prior_scale; name the variant with --label)')
+  p.add_argument('--fit-seq-len', type=int, default=None,
+                 help="the fit's window n (default 100, halved until the "
+                 "data's episodes hold one)")
+  p.add_argument('--weight-decay', type=float, default=None,
+                 help="the fit's AdamW weight decay (FitConfig.weight_decay)")
   p.add_argument('--column-weights', default=None, metavar='NAME=W,...',
                  help='the fit weighs these columns so much (FitConfig.'
                  'column_weights, e.g. base=4; name the variant with '

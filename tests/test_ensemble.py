@@ -700,6 +700,11 @@ def test_transfer_benchmark_tiny(tmp_path):
       'vel_x', 'qpos:thigh_joint']
   assert (models / 'single_s0_cw-base3_mon-vel_x-qposthigh_joint' /
           'fit_record.json').exists()
+  prep = bench.main(common + ['--prepare', '--option', 'single',
+                              '--weight-decay', '0.5', '--fit-seq-len', '8'])
+  assert prep['fit']['fit_config']['weight_decay'] == 0.5
+  assert prep['fit']['fit_config']['seq_len'] == 8
+  assert (models / 'single_s0_n8_wd0.5' / 'fit_record.json').exists()
   timing = bench.main(common + ['--time-fit', '--time-members', '2',
                                 '--time-epochs', '2'])
   (row,) = timing['ensembles']

@@ -136,15 +136,14 @@ def model_configs(args, train, val):
 def fit_column_options(args) -> dict[str, Any]:
   """FitConfig's weight_decay, column_weights and monitor_columns from the
   flags."""
-  from zsl_jax.selfmodel.cli import parse_column_weights
+  from zsl_jax.selfmodel.cli import parse_column_weights, parse_names
   out: dict[str, Any] = {}
   if getattr(args, 'weight_decay', None):
     out['weight_decay'] = args.weight_decay
   if getattr(args, 'column_weights', None):
     out['column_weights'] = parse_column_weights(args.column_weights)
   if getattr(args, 'monitor_columns', None):
-    out['monitor_columns'] = tuple(
-        n.strip() for n in args.monitor_columns.split(',') if n.strip())
+    out['monitor_columns'] = parse_names(args.monitor_columns)
   return out
 
 

@@ -122,9 +122,13 @@ def config_overrides(args, prefix: str = ''
     fit_kw['column_weights'] = parse_column_weights(
         get('column_weights'), f'--{prefix}column-weights')
   if get('monitor_columns'):
-    fit_kw['monitor_columns'] = tuple(
-        n.strip() for n in get('monitor_columns').split(',') if n.strip())
+    fit_kw['monitor_columns'] = parse_names(get('monitor_columns'))
   return model_kw, fit_kw
+
+
+def parse_names(text: str) -> tuple[str, ...]:
+  """``'vel_x, z,'`` -> ``('vel_x', 'z')`` (--monitor-columns)."""
+  return tuple(n.strip() for n in text.split(',') if n.strip())
 
 
 def parse_column_weights(text: str, flag: str = '--column-weights'

@@ -24,6 +24,7 @@ from typing import Any
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 
 from zsl_jax.selfmodel.model import (SelfModelConfig, imagine_n, observe_n,
                                      predict_n, reconstruct_n)
@@ -70,12 +71,12 @@ def _masked_mean_per_dim(err: jax.Array, mask: jax.Array) -> jax.Array:
           jnp.maximum(jnp.sum(mask), 1.0))
 
 
-def normalized_weights(weights) -> jax.Array:
+def normalized_weights(weights) -> np.ndarray:
   """Column weights [D] scaled to mean 1, so that weighting columns moves
   the loss between them without changing its scale (grad clipping and the
-  learning rate keep their meaning)."""
-  w = jnp.asarray(weights, jnp.float32)
-  return w / jnp.mean(w)
+  learning rate keep their meaning). Host-side: the weights are static."""
+  w = np.asarray(weights, np.float64)
+  return w / w.mean()
 
 
 def selfmodel_loss(params, batch: Batch, *, config: SelfModelConfig,

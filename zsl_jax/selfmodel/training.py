@@ -27,7 +27,8 @@ from zsl_jax import data as data_lib
 from zsl_jax import sharding as sharding_lib
 from zsl_jax.selfmodel import checkpoints
 from zsl_jax.selfmodel.evaluation import fit_linear
-from zsl_jax.selfmodel.losses import normalize_batch, selfmodel_loss
+from zsl_jax.selfmodel.losses import (normalize_batch, normalized_weights,
+                                      selfmodel_loss)
 from zsl_jax.selfmodel.model import SelfModel, SelfModelConfig, init_params
 from zsl_jax.selfmodel.normalizer import Normalizer
 
@@ -157,7 +158,7 @@ class FitConfig:
       w[_columns(names, n, 'column_weights')] = v
     if not w.sum() > 0:
       raise ValueError('column_weights leave every column at weight 0')
-    return tuple(float(x) for x in w / w.mean())
+    return tuple(float(x) for x in normalized_weights(w))
 
   def monitor_index(self, sensor_names) -> np.ndarray | None:
     """Indices of ``monitor_columns`` in ``sensor_names``, or None (all).

@@ -112,7 +112,7 @@ def run(args) -> dict[str, Any]:
   from zsl_jax.selfmodel import FitConfig, SelfModelConfig
   from zsl_jax.jsonio import write_json
   from zsl_jax.selfmodel.evaluation import evaluate
-  from zsl_jax.selfmodel.training import fit_outcome
+  from zsl_jax.selfmodel.training import JOINT_PREFIXES, fit_outcome
 
   rows, steps = ((TINY['rows'], TINY['steps']) if args.tiny
                  else (args.rows, 1000))
@@ -144,7 +144,7 @@ def run(args) -> dict[str, Any]:
     fit_cfg = FitConfig(seq_len=args.seq_len, seed=args.seed,
                         max_epochs=args.fit_epochs)
     horizons = HORIZONS
-  base = [n for n in paper if not n.startswith(('qpos:', 'qvel:'))]
+  base = [n for n in paper if not n.startswith(JOINT_PREFIXES)]
   fit_cfg = dataclasses.replace(
       fit_cfg,
       monitor_columns=tuple(paper) if args.monitor == 'paper' else (),

@@ -122,18 +122,18 @@ def model_configs(args, train, val):
                       TINY['seq_len'], batch_size=32, max_epochs=2,
                       windows_per_epoch=256, val_windows=128,
                       val_batch_size=128, patience=2, seed=args.seed,
-                      **fit_column_options(args)))
+                      **fit_overrides(args)))
   n = getattr(args, 'fit_seq_len', None) or 100
   while n > 5 and not (len(train.window_starts(n)) and
                        len(val.window_starts(n))):
     n //= 2  # random hopper episodes rarely last 100 steps
   extra = {'max_epochs': args.fit_epochs} if args.fit_epochs else {}
-  extra.update(fit_column_options(args))
+  extra.update(fit_overrides(args))
   return SelfModelConfig(**prior), FitConfig(seq_len=n, seed=args.seed,
                                              **extra)
 
 
-def fit_column_options(args) -> dict[str, Any]:
+def fit_overrides(args) -> dict[str, Any]:
   """FitConfig's weight_decay, column_weights and monitor_columns from the
   flags."""
   from zsl_jax.selfmodel.cli import parse_column_weights, parse_names
@@ -161,7 +161,7 @@ def model_tag(args) -> str:
   tag = data_tag(args) + (f'_prior{prior:g}' if prior else '')
   if getattr(args, 'fit_seq_len', None):
     tag += f'_n{args.fit_seq_len}'
-  cols = fit_column_options(args)
+  cols = fit_overrides(args)
   if 'weight_decay' in cols:
     tag += f'_wd{cols["weight_decay"]:g}'
   if 'column_weights' in cols:

@@ -17,11 +17,13 @@ for k in z.files:
   if k not in ('obs', 'actions', 'next_obs', 'dones', 'terminated'):
     try: names = json.loads(str(z[k]))['sensor_names']
     except Exception: pass
+if names is None:  # the column names ride in the .npz's JSON metadata
+  sys.exit(f'{sys.argv[1]}: no sensor_names in any metadata entry')
 E = obs.shape[0]; va_rows = np.arange(E) % 21 == 0
 def flat(x, m): return x[m].reshape(-1, x.shape[-1])
 Xo, A, Y = [flat(x, ~va_rows) for x in (obs, act, nxt)]
 Xv, Av, Yv = [flat(x, va_rows) for x in (obs, act, nxt)]
-mu, sd = Y.mean(0), Y.std(0) + 1e-6
+sd = Y.std(0) + 1e-6
 D = 22
 def run(cols, label, steps=20000):
   X = np.c_[Xo[:, cols], A]; XV = np.c_[Xv[:, cols], Av]

@@ -34,6 +34,8 @@ a sweep fits each once: ``--prepare`` does only that for the model of
 records the fit times, the open-loop errors and the disagreement scale, so
 that no option's command pays for a fit. ``--ppo-seed N`` trains PPO again
 on the same fitted model (and evaluates from the same starts).
+``--eval-seed N`` evaluates in MJX from the starts of seed N instead of the
+fit seed's, so that runs of different fit seeds meet the same starts.
 ``--time-fit`` times a K-member fit against one fit (seconds per epoch after
 the compiling first). ``--summary DIR [DIR ...]`` builds the table from
 the JSON files of those folders: one row per label, mean ± std over its
@@ -323,6 +325,12 @@ def penalised_forecast(options: dict[str, Any] | None,
   return float(model['return_mean'] - c * model[key] * model['length_mean'])
 
 
+def eval_seed(args: argparse.Namespace) -> int:
+  """The MJX evaluation's key: --eval-seed, else the fit seed (what every
+  run before --eval-seed used, so their records stay comparable)."""
+  return int(args.seed if args.eval_seed is None else args.eval_seed)
+
+
 def run_transfer(args) -> dict[str, Any]:
   """Fit (cached) -> PPO in the model env -> MJX evaluation; a JSON record."""
   from zsl_jax.policy.evaluate import evaluate, json_summary
@@ -342,8 +350,8 @@ def run_transfer(args) -> dict[str, Any]:
   prediction = {k: v for k, v in opts.items() if k == 'member'}
   t0 = time.perf_counter()
   raw = evaluate(artifact, args.robot, args.task, episodes=episodes,
-                 seed=args.seed, episode_length=length, self_model=model,
-                 model_env_options=prediction)
+                 seed=eval_seed(args), episode_length=length,
+                 self_model=model, model_env_options=prediction)
   res = json_summary(raw)
   if opts.get('penalty_floor'):
     # What the floored penalty charged along the forecast's own path: the
@@ -361,7 +369,7 @@ def run_transfer(args) -> dict[str, Any]:
       'kind': 'transfer', 'robot': args.robot, 'task': args.task,
       'option': args.option, 'label': args.label or args.option,
       'seed': int(args.seed), 'ppo_seed': int(ppo.seed),
-      'tiny': bool(args.tiny), 'data': data_path,
+      'eval_seed': eval_seed(args), 'tiny': bool(args.tiny), 'data': data_path,
       'action_correlation': np.asarray(args.action_correlation).tolist(),
       'train_tuples': int(train.num_tuples), 'members': int(members),
       'bootstrap': bool(fit_record['bootstrap']),
@@ -697,11 +705,15 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--label', default=None,
                  help='name of this setting in the table (default: option)')
   p.add_argument('--seed', type=int, default=0,
-                 help='model fit and evaluation seed (and PPO\'s, unless '
-                 '--ppo-seed)')
+                 help='model fit seed, and the evaluation\'s and PPO\'s '
+                 'unless --eval-seed and --ppo-seed')
   p.add_argument('--ppo-seed', type=int, default=None,
                  help='PPO\'s seed on the same fitted model and evaluation '
                  'starts; the summary counts it as another run of --label')
+  p.add_argument('--eval-seed', type=int, default=None,
+                 help='the MJX evaluation\'s seed (start states and the '
+                 'random policy\'s actions; default --seed). The same '
+                 'value across fit seeds pairs their evaluations')
   p.add_argument('--members', type=int, default=None,
                  help='ensemble size K (default 5; 3 with --tiny)')
   p.add_argument('--bootstrap', action='store_true',
@@ -815,8 +827,9 @@ def result_name(args: argparse.Namespace) -> str:
   if args.time_fit:
     return f'time_fit_{args.robot}{tiny}.json'
   ppo = '' if args.ppo_seed is None else f'_ppo{args.ppo_seed}'
+  ev = '' if args.eval_seed is None else f'_eval{args.eval_seed}'
   return (f'transfer_{args.robot}_{args.task}_{args.label or args.option}'
-          f'{ppo}_s{args.seed}{tiny}.json')
+          f'{ppo}{ev}_s{args.seed}{tiny}.json')
 
 
 def main(argv=None) -> dict[str, Any]:

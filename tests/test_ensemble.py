@@ -644,13 +644,15 @@ def test_transfer_benchmark_tiny(tmp_path):
   argv = common + ['--option', 'threshold', '--member', 'episode',
                    '--penalty', '0.5', '--penalty-floor-quantile', '0.5',
                    '--dataset-starts', '0.5', '--label', 'combo',
-                   '--ppo', 'episode_length=15']
+                   '--ppo', 'episode_length=15', '--eval-seed', '7']
   result = bench.main(argv)
   path = pathlib.Path(result['path'])
   written = json.loads(path.read_text())
   assert written == json.loads(json.dumps({k: v for k, v in result.items()
                                            if k != 'path'}))
   assert written['kind'] == 'transfer' and written['members'] == 3
+  assert written['seed'] == 0 and written['eval_seed'] == 7
+  assert path.name == 'transfer_hopper_walk_combo_eval7_s0_tiny.json'
   assert written['device'] == 'cpu' and written['backend'] == 'cpu'
   assert written['ppo_config']['episode_length'] == 15
   opts = written['model_env_options']
@@ -790,6 +792,12 @@ def test_transfer_summary(tmp_path):
   assert bench.ppo_config(bench.parse(['--tiny', '--seed', '1'])).seed == 1
   assert bench.result_name(bench.parse(['--seed', '1'])) == \
       'transfer_halfcheetah_walk_single_s1.json'
+  # --eval-seed: the evaluation's key apart from the fit seed (default it).
+  args = bench.parse(['--seed', '2', '--ppo-seed', '11', '--eval-seed', '0'])
+  assert bench.eval_seed(args) == 0 and bench.ppo_config(args).seed == 11
+  assert bench.result_name(args) == \
+      'transfer_halfcheetah_walk_single_ppo11_eval0_s2.json'
+  assert bench.eval_seed(bench.parse(['--seed', '2'])) == 2
 
 
 def test_transfer_summary_folders_and_settings(tmp_path):

@@ -652,6 +652,7 @@ def test_transfer_benchmark_tiny(tmp_path):
                                            if k != 'path'}))
   assert written['kind'] == 'transfer' and written['members'] == 3
   assert written['seed'] == 0 and written['eval_seed'] == 7
+  assert written['eval']['seed'] == 7  # what the MJX evaluation was given
   assert path.name == 'transfer_hopper_walk_combo_eval7_s0_tiny.json'
   assert written['device'] == 'cpu' and written['backend'] == 'cpu'
   assert written['ppo_config']['episode_length'] == 15

@@ -17,14 +17,20 @@ ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 
 
 @pytest.fixture(scope='module')
-def wheel(tmp_path_factory):
+def wheel_build(tmp_path_factory):
+  """The wheel built from ROOT, and pip's log of the build."""
   out = tmp_path_factory.mktemp('wheel')
-  subprocess.run(
+  build = subprocess.run(
       [sys.executable, '-m', 'pip', 'wheel', '--no-deps',
        '--no-build-isolation', '-q', '-w', str(out), ROOT],
-      check=True, cwd=str(out))
+      check=True, cwd=str(out), capture_output=True, text=True)
   (path,) = out.glob('zsl_jax-*.whl')
-  return path
+  return path, build.stdout + build.stderr
+
+
+@pytest.fixture(scope='module')
+def wheel(wheel_build):
+  return wheel_build[0]
 
 
 def test_wheel_installs_envs_as_zsl_jax_envs(wheel):
@@ -34,6 +40,12 @@ def test_wheel_installs_envs_as_zsl_jax_envs(wheel):
   # No top-level `envs` package: PyPI's `envs` distribution owns that name.
   assert not any(n.startswith('envs/') for n in names)
   assert any(n.endswith('entry_points.txt') for n in names)
+
+
+def test_wheel_builds_without_setuptools_package_warnings(wheel_build):
+  # Every data folder is a listed package: setuptools warns (and plans to
+  # stop shipping) a folder of package data that is absent from `packages`.
+  assert 'absent from the `packages` configuration' not in wheel_build[1]
 
 
 def test_wheel_imports_from_a_clean_folder(wheel, tmp_path):

@@ -179,6 +179,29 @@ def model_name(members: int, bootstrap: bool, seed: int, tag: str = '') -> str:
   return f'ensemble_k{members}{"_boot" if bootstrap else ""}_s{seed}{tag}'
 
 
+def check_cached_epochs(path: str, record: dict[str, Any],
+                        max_epochs: int) -> None:
+  """Raises if the cached fit at ``path`` is not the one ``max_epochs`` asks.
+
+  The epoch cap is not part of a model's folder name (a fit cut short is
+  resumed to it), so a model cached under another cap would otherwise be
+  reused silently. A fit that stopped on patience before ``max_epochs`` is
+  the same fit under either cap.
+  """
+  have = record.get('fit_config', {}).get('max_epochs')
+  if have is None or have == max_epochs:
+    return
+  ran = record.get('epochs_run')
+  early = not str(record.get('stop_reason', '')).startswith('max_epochs')
+  if early and ran is not None and ran <= max_epochs:
+    return
+  raise ValueError(
+      f'{path} was fitted with at most {have} epochs (ran {ran}: '
+      f'{record.get("stop_reason")}), but this run asks for {max_epochs}; '
+      f'pass --fit-epochs {have}, another --model-dir, or remove the folder '
+      'to fit again')
+
+
 def get_model(args, train, val, members: int) -> tuple[Any, dict[str, Any]]:
   """The cached model of (robot, seed, K), fitted (or resumed) if missing.
 
@@ -192,6 +215,7 @@ def get_model(args, train, val, members: int) -> tuple[Any, dict[str, Any]]:
                       model_name(members, bootstrap, args.seed, model_tag(args)))
   rec_path = os.path.join(path, 'fit_record.json')
   fingerprint = train.fingerprint()
+  model_cfg, fit_cfg = model_configs(args, train, val)
   if os.path.isdir(os.path.join(path, 'selfmodel')) and os.path.exists(
       rec_path):
     with open(rec_path) as f:
@@ -199,8 +223,8 @@ def get_model(args, train, val, members: int) -> tuple[Any, dict[str, Any]]:
     if record['train_fingerprint'] != fingerprint:
       raise ValueError(f'{path} was fitted on other data; pass another '
                        '--model-dir')
+    check_cached_epochs(path, record, fit_cfg.max_epochs)
     return selfmodel.load(path), dict(record, cached=True)
-  model_cfg, fit_cfg = model_configs(args, train, val)
   t0 = time.perf_counter()
   if members > 1 or bootstrap:
     model, hist = selfmodel.fit_ensemble(

@@ -716,6 +716,26 @@ def test_transfer_benchmark_tiny(tmp_path):
   assert timing['model_config']['state_size'] > 0
 
 
+def test_transfer_refuses_a_model_cached_under_another_epoch_cap():
+  # The cap is not in the model's folder name; a cached fit of another cap
+  # is refused unless it stopped on patience within the asked cap.
+  check = _transfer_module().check_cached_epochs
+  capped = {'fit_config': {'max_epochs': 12}, 'epochs_run': 12,
+            'stop_reason': 'max_epochs (12) reached'}
+  check('m', capped, 12)
+  for asked in (11, 200):
+    with pytest.raises(ValueError, match='--fit-epochs 12'):
+      check('m', capped, asked)
+  early = {'fit_config': {'max_epochs': 200}, 'epochs_run': 15,
+           'stop_reason': 'plateau: no validation improvement in 10 epochs '
+                           '(best epoch 5)'}
+  check('m', early, 15)
+  check('m', early, 40)
+  with pytest.raises(ValueError, match='ran 15'):
+    check('m', early, 14)
+  check('m', {}, 5)  # a record before fit configs were kept
+
+
 def test_transfer_summary(tmp_path):
   bench = _transfer_module()
 

@@ -46,6 +46,15 @@ def test_wheel_builds_without_setuptools_package_warnings(wheel_build):
   # Every data folder is a listed package: setuptools warns (and plans to
   # stop shipping) a folder of package data that is absent from `packages`.
   assert 'absent from the `packages` configuration' not in wheel_build[1]
+  # The licence is an SPDX string (a TOML table stops building in 2027).
+  assert '`project.license` as a TOML table' not in wheel_build[1]
+
+
+def test_wheel_carries_its_licence(wheel_build):
+  wheel = zipfile.ZipFile(wheel_build[0])
+  (meta,) = [n for n in wheel.namelist() if n.endswith('.dist-info/METADATA')]
+  assert 'License-Expression: Apache-2.0' in wheel.read(meta).decode()
+  assert any(n.endswith('.dist-info/licenses/LICENSE') for n in wheel.namelist())
 
 
 def test_wheel_imports_from_a_clean_folder(wheel, tmp_path):

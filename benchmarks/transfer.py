@@ -121,7 +121,8 @@ def model_configs(args, train, val):
     return (SelfModelConfig(hidden_size=TINY['hidden'],
                             decoder_layers=(TINY['hidden'],), **prior),
             FitConfig(seq_len=getattr(args, 'fit_seq_len', None) or
-                      TINY['seq_len'], batch_size=32, max_epochs=2,
+                      TINY['seq_len'], batch_size=32,
+                      max_epochs=args.fit_epochs or 2,
                       windows_per_epoch=256, val_windows=128,
                       val_batch_size=128, patience=2, seed=args.seed,
                       **fit_overrides(args)))
@@ -781,7 +782,8 @@ def parse(argv=None) -> argparse.Namespace:
                  help='stricter fall rule in the model (as zsl train)')
   p.add_argument('--steps', type=int, default=None, help='PPO steps')
   p.add_argument('--fit-epochs', type=int, default=None,
-                 help='cap on the fit\'s epochs (default FitConfig\'s)')
+                 help='cap on the fit\'s epochs (default FitConfig\'s; '
+                 '--tiny\'s 2)')
   p.add_argument('--ppo', action='append', default=[], metavar='KEY=VALUE',
                  help='override a PPOConfig field, repeatable (as zsl train; '
                  'name the variant with --label)')

@@ -704,8 +704,12 @@ def test_transfer_benchmark_tiny(tmp_path):
   assert (models / 'single_s0_cw-base3_mon-vel_x-qposthigh_joint' /
           'fit_record.json').exists()
   prep = bench.main(common + ['--prepare', '--option', 'single',
-                              '--weight-decay', '0.5', '--fit-seq-len', '8'])
+                              '--weight-decay', '0.5', '--fit-seq-len', '8',
+                              '--fit-epochs', '1'])
   assert prep['fit']['fit_config']['weight_decay'] == 0.5
+  # --fit-epochs caps the tiny fit too (its own cap is 2).
+  assert prep['fit']['fit_config']['max_epochs'] == 1
+  assert prep['fit']['epochs_run'] == 1
   assert prep['fit']['fit_config']['seq_len'] == 8
   assert (models / 'single_s0_n8_wd0.5' / 'fit_record.json').exists()
   timing = bench.main(common + ['--time-fit', '--time-members', '2',

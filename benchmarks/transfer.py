@@ -490,6 +490,15 @@ def _fmt(m, s, pct: bool = False) -> str:
   return f'{m:.4g} ± {s:.2g}'
 
 
+def _fmt_paired(p: dict[str, Any] | None) -> str:
+  """'9/15, +0.020 ± 0.110': runs further than their baseline twin, and the
+  paired distance difference's mean ± std."""
+  if not p or p.get('distance_diff') is None:
+    return 'n/a'
+  return (f'{p["further"]}/{p["pairs"]}, {p["distance_diff"]:+.3f} ± '
+          f'{p["distance_diff_std"]:.3f}')
+
+
 def _ppo_seed(record: dict[str, Any]) -> int:
   """PPO's seed of a record (older records keep it only in ppo_config)."""
   return int(record.get('ppo_seed',
@@ -572,7 +581,9 @@ def summarize(folders: str | list[str],
   Returns:
     ``rows`` (one per row of :func:`table`; besides the means and stds,
     ``transfer_gap_median`` and ``gap_within_target``, [runs whose gap is
-    at most ``GAP_TARGET``, runs with a gap]) and ``time_fit``.
+    at most ``GAP_TARGET``, runs with a gap]; ``paired``, the row's runs
+    against the single model's of the same seeds, see :func:`_paired`)
+    and ``time_fit``.
   """
   folders = [folders] if isinstance(folders, str) else list(folders)
   relabel = relabel or {}
@@ -602,7 +613,8 @@ def summarize(folders: str | list[str],
            'option': runs[0]['option'], 'members': runs[0]['members'],
            'seeds': sorted({r['seed'] for r in runs}),  # fit seeds
            'runs': sorted([r['seed'], _ppo_seed(r)] for r in runs),
-           'model_env_options': runs[0]['model_env_options']}
+           'model_env_options': runs[0]['model_env_options'],
+           '_runs': runs}  # for the pairs; dropped before returning
     for r in runs:  # the model's error along the policy's real path
       r['replay_10'] = (r.get('eval', {}).get('replay', {}).get('mse', {})
                         .get('10'))
@@ -635,6 +647,8 @@ def summarize(folders: str | list[str],
             if r['option'] == 'single' and r['label'] == 'single'}
   for r in rows:
     base = single.get((r['robot'], r['task']))
+    r['paired'] = (_paired(r['_runs'], base['_runs'])
+                   if base is not None and r is not base else None)
     # A ratio to a baseline that stood still or went backwards says nothing.
     r['distance_over_single'] = (
         r['distance'] / base['distance'] if base and base['distance'] and
@@ -649,7 +663,36 @@ def summarize(folders: str | list[str],
         checks['distance_2x'] = (r['distance_over_single'] is not None and
                                  r['distance_over_single'] >= 2.0)
     r['targets'] = checks
+  for r in rows:
+    del r['_runs']
   return {'rows': rows, 'time_fit': timings}
+
+
+def _pair_key(record: dict[str, Any]) -> tuple[int, int, int]:
+  """What a run shares with its twin of another row: the fit seed, PPO's
+  seed and the evaluation's starts (older records, without ``eval_seed``,
+  evaluated from the fit seed's)."""
+  return (int(record['seed']), _ppo_seed(record),
+          int(record.get('eval_seed', record['seed'])))
+
+
+def _paired(runs: list, base_runs: list) -> dict[str, Any] | None:
+  """A row's runs against the baseline's runs of the same fit seed, PPO
+  seed and evaluation starts: how many went further and had the higher
+  MJX return, and the mean ± std of the differences. Two rows' means can
+  differ by less than their runs' spread; the pairs say whether one is
+  ahead run by run. None where no run has a twin."""
+  base = {_pair_key(b): b for b in base_runs}
+  pairs = [(r, base[_pair_key(r)]) for r in runs if _pair_key(r) in base]
+  out: dict[str, Any] = {'pairs': len(pairs)}
+  if not pairs:
+    return None
+  for k, name in (('distance', 'further'), ('mjx_return', 'higher_return')):
+    diffs = [r[k] - b[k] for r, b in pairs
+             if r.get(k) is not None and b.get(k) is not None]
+    out[name] = sum(d > 0 for d in diffs)
+    out[k + '_diff'], out[k + '_diff_std'] = _mean_std(diffs)
+  return out
 
 
 def table(summary: dict[str, Any]) -> str:
@@ -657,9 +700,9 @@ def table(summary: dict[str, Any]) -> str:
       '| robot | option | K | runs (fits) | MJX return | distance (m) | model '
       'predicted | transfer gap | gap median (≤ 10 %) | penalised forecast '
       '(≤ MJX) | its gap | disagreement | replay error at 10 | distance / '
-      'single | targets |',
+      'single | further than single, Δ distance (m) | targets |',
       '|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|'
-      '---|']
+      '---:|---|']
   for r in summary['rows']:
     ratio = r['distance_over_single']
     below = r['penalised_below_mjx']
@@ -684,7 +727,8 @@ def table(summary: dict[str, Any]) -> str:
         f'{median} | {penalised} | {penalised_gap} | '
         f'{_fmt(r["model_disagreement"], r["model_disagreement_std"])} | '
         f'{_fmt(r["replay_10"], r["replay_10_std"])} | '
-        f'{"n/a" if ratio is None else f"{ratio:.2f}"} | {targets} |')
+        f'{"n/a" if ratio is None else f"{ratio:.2f}"} | '
+        f'{_fmt_paired(r.get("paired"))} | {targets} |')
   for t in summary['time_fit']:
     lines += ['', f'Fit time, {t["robot"]} ({t["train_tuples"]:,} tuples): '
               f'one fit {t["single"]["seconds_per_epoch"]:.3f} s/epoch', '',

@@ -804,6 +804,22 @@ def test_transfer_summary(tmp_path):
   assert rows['episode']['targets'] == {'gap': True, 'not_worse': True,
                                         'distance_2x': True}
   assert rows['single']['targets'] == {'gap': False}
+  # Paired with the baseline's run of the same fit, PPO and eval seeds:
+  # episode went 1.5 m further on each of three, returns 20, 19, 18 higher.
+  paired = rows['episode']['paired']
+  assert (paired['pairs'], paired['further'], paired['higher_return']) == \
+      (3, 3, 3)
+  assert paired['distance_diff'] == pytest.approx(1.5)
+  assert paired['distance_diff_std'] == pytest.approx(0.0)
+  assert paired['mjx_return_diff'] == pytest.approx(19.0)
+  assert paired['mjx_return_diff_std'] == pytest.approx(1.0)
+  assert rows['single']['paired'] is None
+  assert rows['new']['paired'] is None  # PPO seeds 11-13: no twin
+  assert rows['single_short']['paired']['pairs'] == 1
+  assert rows['single_short']['paired']['further'] == 1
+  assert ant['episode']['paired']['distance_diff'] == pytest.approx(1.0)
+  assert '| 2.50 | 3/3, +1.500 ± 0.000 | gap yes' in (
+      tmp_path / 't.md').read_text()
   text = (tmp_path / 't.md').read_text()
   assert '| halfcheetah | episode | 5 | 3 (3) |' in text
   assert '| halfcheetah | new | 5 | 3 (1) |' in text

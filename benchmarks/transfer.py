@@ -672,8 +672,9 @@ def _pair_key(record: dict[str, Any]) -> tuple[int, int, int]:
   """What a run shares with its twin of another row: the fit seed, PPO's
   seed and the evaluation's starts (older records, without ``eval_seed``,
   evaluated from the fit seed's)."""
+  ev = record.get('eval_seed')
   return (int(record['seed']), _ppo_seed(record),
-          int(record.get('eval_seed', record['seed'])))
+          int(record['seed'] if ev is None else ev))
 
 
 def _paired(runs: list, base_runs: list) -> dict[str, Any] | None:

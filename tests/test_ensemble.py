@@ -818,6 +818,11 @@ def test_transfer_summary(tmp_path):
   assert rows['single_short']['paired']['pairs'] == 1
   assert rows['single_short']['paired']['further'] == 1
   assert ant['episode']['paired']['distance_diff'] == pytest.approx(1.0)
+  # A null eval_seed pairs by the fit seed, as a missing one does.
+  assert bench._pair_key({'seed': 2, 'ppo_seed': 11, 'eval_seed': None}) == \
+      (2, 11, 2)
+  assert bench._pair_key({'seed': 2, 'ppo_seed': 11, 'eval_seed': 0}) == \
+      (2, 11, 0)
   assert '| 2.50 | 3/3, +1.500 ± 0.000 | gap yes' in (
       tmp_path / 't.md').read_text()
   text = (tmp_path / 't.md').read_text()

@@ -604,7 +604,7 @@ def summarize(folders: str | list[str],
       groups[(d['robot'], d['task'], relabel.get(label, label))].append(d)
     elif d.get('kind') == 'time_fit':
       timings.append(d)
-  rows = []
+  rows, row_runs = [], []  # row_runs: each row's records, for the pairs
   split = [(robot, task, name, part)
            for (robot, task, label), runs in sorted(groups.items())
            for name, part in _split_by_settings(label, runs, pool_over)]
@@ -613,8 +613,7 @@ def summarize(folders: str | list[str],
            'option': runs[0]['option'], 'members': runs[0]['members'],
            'seeds': sorted({r['seed'] for r in runs}),  # fit seeds
            'runs': sorted([r['seed'], _ppo_seed(r)] for r in runs),
-           'model_env_options': runs[0]['model_env_options'],
-           '_runs': runs}  # for the pairs; dropped before returning
+           'model_env_options': runs[0]['model_env_options']}
     for r in runs:  # the model's error along the policy's real path
       r['replay_10'] = (r.get('eval', {}).get('replay', {}).get('mse', {})
                         .get('10'))
@@ -641,13 +640,15 @@ def summarize(folders: str | list[str],
         [sum(r['model_penalised_return'] <= r['mjx_return']
              for r in penalised), len(penalised)] if penalised else None)
     rows.append(row)
+    row_runs.append(runs)
   # The baseline is the plain single model (label 'single'), not a variant
   # of it such as a shorter horizon.
-  single = {(r['robot'], r['task']): r for r in rows
+  single = {(r['robot'], r['task']): (r, runs)
+            for r, runs in zip(rows, row_runs)
             if r['option'] == 'single' and r['label'] == 'single'}
-  for r in rows:
-    base = single.get((r['robot'], r['task']))
-    r['paired'] = (_paired(r['_runs'], base['_runs'])
+  for r, runs in zip(rows, row_runs):
+    base, base_runs = single.get((r['robot'], r['task']), (None, None))
+    r['paired'] = (_paired(runs, base_runs)
                    if base is not None and r is not base else None)
     # A ratio to a baseline that stood still or went backwards says nothing.
     r['distance_over_single'] = (
@@ -663,8 +664,6 @@ def summarize(folders: str | list[str],
         checks['distance_2x'] = (r['distance_over_single'] is not None and
                                  r['distance_over_single'] >= 2.0)
     r['targets'] = checks
-  for r in rows:
-    del r['_runs']
   return {'rows': rows, 'time_fit': timings}
 
 
@@ -685,9 +684,9 @@ def _paired(runs: list, base_runs: list) -> dict[str, Any] | None:
   ahead run by run. None where no run has a twin."""
   base = {_pair_key(b): b for b in base_runs}
   pairs = [(r, base[_pair_key(r)]) for r in runs if _pair_key(r) in base]
-  out: dict[str, Any] = {'pairs': len(pairs)}
   if not pairs:
     return None
+  out: dict[str, Any] = {'pairs': len(pairs)}
   for k, name in (('distance', 'further'), ('mjx_return', 'higher_return')):
     diffs = [r[k] - b[k] for r, b in pairs
              if r.get(k) is not None and b.get(k) is not None]

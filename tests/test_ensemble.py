@@ -823,9 +823,8 @@ def test_transfer_summary(tmp_path):
       (2, 11, 2)
   assert bench._pair_key({'seed': 2, 'ppo_seed': 11, 'eval_seed': 0}) == \
       (2, 11, 0)
-  assert '| 2.50 | 3/3, +1.500 ± 0.000 | gap yes' in (
-      tmp_path / 't.md').read_text()
   text = (tmp_path / 't.md').read_text()
+  assert '| 2.50 | 3/3, +1.500 ± 0.000 | gap yes' in text
   assert '| halfcheetah | episode | 5 | 3 (3) |' in text
   assert '| halfcheetah | new | 5 | 3 (1) |' in text
   assert '35 ± 20 (3/3) | 15.3 ± 8.7 % |' in text

@@ -47,8 +47,11 @@ class GRUCell(nn.Module):
   each per step instead of three. Inside jitted code the concatenation of
   closed-over weights is constant-folded, and in a fit it is two small
   copies per step (2-3 % of a CPU fit's gradient step); what it saves is
-  kernel launches, which is what a GRU-256 step on 4,096 envs is bound by
-  on a GPU (``benchmarks/model_step.py`` measures both).
+  four kernel launches a step (``benchmarks/model_step.py`` counts them).
+  On one H100, PPO in the model env at 4,096 envs ran no faster with it
+  than with ``nn.GRUCell`` within run-to-run noise (fused / flax 1.01 +-
+  0.04 on ant, 1.00 +- 0.03 on humanoid, three runs each;
+  ``benchmarks/RESULTS.md``, session 46).
 
   Attributes:
     features: H.

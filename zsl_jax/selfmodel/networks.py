@@ -47,7 +47,8 @@ class GRUCell(nn.Module):
   each per step instead of three. Inside jitted code the concatenation of
   closed-over weights is constant-folded, and in a fit it is two small
   copies per step (2-3 % of a CPU fit's gradient step); what it saves is
-  four kernel launches a step (``benchmarks/model_step.py`` counts them).
+  four kernel launches a step in the CPU's compiled program
+  (``benchmarks/model_step.py`` counts them; a GPU's XLA fuses differently).
   On one H100, PPO in the model env at 4,096 envs ran no faster with it
   than with ``nn.GRUCell`` within run-to-run noise (fused / flax 1.01 +-
   0.04 on ant, 1.00 +- 0.03 on humanoid, three runs each;

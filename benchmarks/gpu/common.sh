@@ -9,6 +9,13 @@ O="${O:-/tmp/zsl_$NAME}"
 OUT="${OUT:-$O.out}"
 mkdir -p "$O" "$OUT"
 export XLA_PYTHON_CLIENT_PREALLOCATE=false
+# DETERMINISTIC=1: XLA's deterministic GPU kernels. By default a GPU run is
+# not bit-reproducible (session 48: the same starts and random actions moved
+# the random floor by 0.5 to 1.4 m between runs); this costs speed, so not
+# for timings.
+if [ "${DETERMINISTIC:-0}" = 1 ]; then
+  export XLA_FLAGS="${XLA_FLAGS:-} --xla_gpu_deterministic_ops=true"
+fi
 export ZSL_JAX_CACHE="${ZSL_JAX_CACHE:-/tmp/zsl_xla_cache}"
 # T0: the call's start. Export it before installing wheels (the install
 # takes 30-40 s of the device's 600) so that LIMIT counts from there.

@@ -650,10 +650,8 @@ def summarize(folders: str | list[str],
     base, base_runs = single.get((r['robot'], r['task']), (None, None))
     r['paired'] = (_paired(runs, base_runs)
                    if base is not None and r is not base else None)
-    # A ratio to a baseline that stood still or went backwards says nothing.
     r['distance_over_single'] = (
-        r['distance'] / base['distance'] if base and base['distance'] and
-        base['distance'] > 0 and r['distance'] is not None else None)
+        _distance_ratio(runs, base_runs) if base is not None else None)
     checks = {'gap': r['transfer_gap'] is not None and
               r['transfer_gap'] <= GAP_TARGET}
     if base is not None and r is not base:
@@ -665,6 +663,30 @@ def summarize(folders: str | list[str],
                                  r['distance_over_single'] >= 2.0)
     r['targets'] = checks
   return {'rows': rows, 'time_fit': timings}
+
+
+def _distance_ratio(runs: list, base_runs: list) -> float | None:
+  """A row's mean distance over the baseline's, on the runs they share.
+
+  Over the pairs of :func:`_pair_key` where there are any (a row with more
+  fits than the baseline is not divided by another set of fits), else over
+  all runs of each. None where the baseline did not go forward beyond its
+  own standard error: a ratio to a baseline that stood still, went
+  backwards or is indistinguishable from zero says nothing (session 48:
+  a single model at 0.14 ± 1.82 m gave ratios of 8 to 23).
+  """
+  base = {_pair_key(b): b for b in base_runs}
+  pairs = [(r, base[_pair_key(r)]) for r in runs if _pair_key(r) in base]
+  if pairs:
+    runs, base_runs = [r for r, _ in pairs], [b for _, b in pairs]
+  mine, _ = _mean_std([r.get('distance') for r in runs])
+  ref, ref_std = _mean_std([b.get('distance') for b in base_runs])
+  if mine is None or ref is None:
+    return None
+  n = sum(b.get('distance') is not None for b in base_runs)
+  if ref <= 0 or ref <= ref_std / math.sqrt(n):
+    return None
+  return mine / ref
 
 
 def _pair_key(record: dict[str, Any]) -> tuple[int, int, int]:

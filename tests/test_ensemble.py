@@ -776,14 +776,32 @@ def test_transfer_summary(tmp_path):
   # A baseline that went backwards: no distance ratio.
   run('single', 0, -5.0, -0.5, 30.0, robot='ant')
   run('episode', 0, 5.0, 0.5, 30.0, robot='ant')
+  # A baseline inside its own standard error of zero (0.13 ± 1.85 m over
+  # three): no ratio either, however far the option went.
+  for s, d in enumerate((0.1, 2.0, -1.7)):
+    run('single', s, 1.0, d, 30.0, robot='hopper')
+    run('episode', s, 1.0, 1.0, 30.0, robot='hopper')
+  # An option with a fit the baseline lacks: the ratio is over the shared
+  # fits (2 over 1), not all of the option's (4 over 1).
+  for s, d in enumerate((2.0, 2.0, 8.0)):
+    if s < 2:
+      run('single', s, 1.0, 1.0, 30.0, robot='walker2d')
+    run('episode', s, 1.0, d, 30.0, robot='walker2d')
   summary = bench.main(['--summary', str(tmp_path), '--out',
                         str(tmp_path / 't.md')])
-  ant = {r['label']: r for r in summary['rows'] if r['robot'] == 'ant'}
+  by = lambda robot: {r['label']: r for r in summary['rows']
+                      if r['robot'] == robot}
+  assert by('hopper')['episode']['distance_over_single'] is None
+  assert by('hopper')['single']['distance_over_single'] is None
+  assert by('walker2d')['episode']['distance'] == pytest.approx(4.0)
+  assert by('walker2d')['episode']['distance_over_single'] == \
+      pytest.approx(2.0)
+  ant = by('ant')
   assert ant['episode']['distance_over_single'] is None
   # (the 2x target needs a baseline that walked: not met, not divided)
   assert ant['episode']['targets'] == {'gap': False, 'not_worse': True,
                                        'distance_2x': False}
-  rows = {r['label']: r for r in summary['rows'] if r['robot'] != 'ant'}
+  rows = by('halfcheetah')
   assert rows['new']['runs'] == [[0, 11], [0, 12], [0, 13]]
   assert rows['new']['seeds'] == [0]
   assert rows['new']['mjx_return'] == pytest.approx(40.0)

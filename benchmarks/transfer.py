@@ -675,8 +675,7 @@ def _distance_ratio(runs: list, base_runs: list) -> float | None:
   backwards or is indistinguishable from zero says nothing (session 48:
   a single model at 0.14 ± 1.82 m gave ratios of 8 to 23).
   """
-  base = {_pair_key(b): b for b in base_runs}
-  pairs = [(r, base[_pair_key(r)]) for r in runs if _pair_key(r) in base]
+  pairs = _pairs(runs, base_runs)
   if pairs:
     runs, base_runs = [r for r, _ in pairs], [b for _, b in pairs]
   mine, _ = _mean_std([r.get('distance') for r in runs])
@@ -698,14 +697,20 @@ def _pair_key(record: dict[str, Any]) -> tuple[int, int, int]:
           int(record['seed'] if ev is None else ev))
 
 
+def _pairs(runs: list, base_runs: list) -> list[tuple[dict, dict]]:
+  """(run, the baseline's run of the same :func:`_pair_key`) for each run
+  of a row that has a twin."""
+  base = {_pair_key(b): b for b in base_runs}
+  return [(r, base[_pair_key(r)]) for r in runs if _pair_key(r) in base]
+
+
 def _paired(runs: list, base_runs: list) -> dict[str, Any] | None:
   """A row's runs against the baseline's runs of the same fit seed, PPO
   seed and evaluation starts: how many went further and had the higher
   MJX return, and the mean ± std of the differences. Two rows' means can
   differ by less than their runs' spread; the pairs say whether one is
   ahead run by run. None where no run has a twin."""
-  base = {_pair_key(b): b for b in base_runs}
-  pairs = [(r, base[_pair_key(r)]) for r in runs if _pair_key(r) in base]
+  pairs = _pairs(runs, base_runs)
   if not pairs:
     return None
   out: dict[str, Any] = {'pairs': len(pairs)}

@@ -679,11 +679,12 @@ def _distance_ratio(runs: list, base_runs: list) -> float | None:
   if pairs:
     runs, base_runs = [r for r, _ in pairs], [b for _, b in pairs]
   mine, _ = _mean_std([r.get('distance') for r in runs])
-  ref, ref_std = _mean_std([b.get('distance') for b in base_runs])
+  ref_runs = [d for d in (b.get('distance') for b in base_runs)
+              if d is not None and math.isfinite(d)]  # what _mean_std keeps
+  ref, ref_std = _mean_std(ref_runs)
   if mine is None or ref is None:
     return None
-  n = sum(b.get('distance') is not None for b in base_runs)
-  if ref <= 0 or ref <= ref_std / math.sqrt(n):
+  if ref <= 0 or ref <= ref_std / math.sqrt(len(ref_runs)):
     return None
   return mine / ref
 

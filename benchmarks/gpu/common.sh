@@ -30,9 +30,33 @@ left() { local l=$(( ${LIMIT:-540} - $(elapsed) )); echo $(( l > 0 ? l : 1 )); }
 # Runs shell commands (where `zsl` may appear) in a child shell cut off at
 # the call's LIMIT: `timeout` cannot run a shell function itself.
 limited() { timeout $(left) bash -c "$(declare -f zsl); cd /tmp; set -e; $*"; }
-finish() {  # what comes back is small: no checkpoints or datasets (16 MiB a file)
-  tar czf "$OUT/$NAME.tgz" --exclude='*.npz' --exclude='checkpoints' \
+pack() {  # pack FILE: $O as a tarball; small: no checkpoints or datasets (16 MiB a file)
+  tar czf "$1" --exclude='*.npz' --exclude='checkpoints' \
     --exclude='selfmodel' --exclude='train' --exclude='policy' \
-    -C "$(dirname "$O")" "$(basename "$O")"
+    -C "$(dirname "$O")" "$(basename "$O")" 2>/dev/null
+}
+# Every SNAPSHOT_S seconds (default 60; 0: none) $O goes to
+# $OUT/$NAME.partial.tgz until `finish` writes $NAME.tgz: a call cut off at
+# the device's limit or its time budget still brings back the runs that
+# ended (session 49 lost one that way). The loop is detached (a subshell's
+# child), so the scripts' bare `wait` does not wait for it, and it stops
+# when this shell is gone.
+_snapshots() {  # checks each second, so it ends within one of this shell
+  local main=$1 part="$OUT/$NAME.partial.tgz" t=0
+  while sleep 1 && kill -0 "$main" 2>/dev/null && [ ! -e "$OUT/$NAME.tgz" ]; do
+    t=$(( t + 1 )); [ $t -lt "$SNAPSHOT_S" ] && continue; t=0
+    pack "$part.tmp" && mv -f "$part.tmp" "$part"
+    [ -e "$OUT/$NAME.tgz" ] && rm -f "$part"   # finish came while packing
+  done
+  rm -f "$part.tmp"
+}
+SNAPSHOT_S=${SNAPSHOT_S:-60}
+rm -f "$OUT/$NAME.tgz" "$OUT/$NAME.partial.tgz"
+# No inherited stdout: a caller reading this script's output through a pipe
+# would otherwise wait for the loop too.
+[ "$SNAPSHOT_S" -gt 0 ] && ( _snapshots $$ </dev/null >/dev/null 2>&1 & )
+finish() {
+  pack "$OUT/$NAME.tgz"
+  rm -f "$OUT/$NAME.partial.tgz"
   echo "[$NAME] $(elapsed) s; results in $OUT/$NAME.tgz"
 }

@@ -1,0 +1,74 @@
+"""benchmarks/gpu/common.sh: what a GPU call brings back when it is cut off.
+
+A device call that runs past its limit (or its session's time) is killed,
+and only what is under $OUT then comes back; the sweep scripts tar their
+results there at the end (`finish`), so common.sh also snapshots them every
+SNAPSHOT_S seconds. These run small shell scripts that source it, no GPU.
+"""
+
+from __future__ import annotations
+
+import os
+import pathlib
+import subprocess
+import tarfile
+import time
+
+import pytest
+
+COMMON = pathlib.Path(__file__).resolve().parents[1] / 'benchmarks' / 'gpu' / \
+    'common.sh'
+
+pytestmark = pytest.mark.skipif(
+    subprocess.run(['which', 'bash'], capture_output=True).returncode != 0,
+    reason='needs bash')
+
+
+def _run(tmp_path, name: str, body: str, timeout: float, snapshot_s: int):
+  script = tmp_path / f'{name}.sh'
+  script.write_text(f'source {COMMON}\n{body}\n')
+  # common.sh's one python3 call at source time writes versions.txt
+  # (importing jax, brax, mujoco: seconds); a stub keeps the timing exact.
+  stub = tmp_path / 'bin'
+  stub.mkdir(exist_ok=True)
+  (stub / 'python3').write_text('#!/bin/sh\necho stub\n')
+  (stub / 'python3').chmod(0o755)
+  env = dict(os.environ, NAME=name, O=str(tmp_path / name),
+             OUT=str(tmp_path / 'out'), SNAPSHOT_S=str(snapshot_s),
+             PATH=f'{stub}{os.pathsep}{os.environ["PATH"]}')
+  t0 = time.monotonic()
+  # A pipe, as the device tool reads a call's output: the detached loop
+  # must not hold it open after the script ends.
+  proc = subprocess.run(['timeout', str(timeout), 'bash', str(script)],
+                        env=env, stdout=subprocess.PIPE,
+                        stderr=subprocess.STDOUT, text=True, timeout=120)
+  return proc, time.monotonic() - t0, tmp_path / 'out'
+
+
+def _names(path: pathlib.Path) -> set[str]:
+  with tarfile.open(path) as tar:
+    return {os.path.basename(m.name) for m in tar.getmembers()}
+
+
+def test_cut_off_call_keeps_its_snapshot(tmp_path):
+  proc, _, out = _run(tmp_path, 'cut', 'echo done > $O/run_1.json\n'
+                      'sleep 60\nfinish', timeout=6, snapshot_s=1)
+  assert proc.returncode == 124  # killed by timeout, finish never ran
+  time.sleep(1.5)  # the loop notices within a second that the shell is gone
+  assert not (out / 'cut.tgz').exists()
+  assert 'run_1.json' in _names(out / 'cut.partial.tgz')
+  assert not (out / 'cut.partial.tgz.tmp').exists()
+
+
+def test_finished_call_leaves_one_tarball(tmp_path):
+  # A bare `wait` (transfer.sh's, after its background robots) must not wait
+  # for the snapshot loop, and the loop must not outlive the script.
+  proc, wall, out = _run(tmp_path, 'whole', 'sleep 1 & wait\n'
+                         'echo done > $O/run_1.json\nsleep 3\nfinish',
+                         timeout=60, snapshot_s=1)
+  assert proc.returncode == 0, proc.stdout
+  assert wall < 20, wall
+  assert 'results in' in proc.stdout
+  assert 'run_1.json' in _names(out / 'whole.tgz')
+  time.sleep(1.5)
+  assert sorted(p.name for p in out.iterdir()) == ['whole.tgz']

@@ -10,6 +10,12 @@ For one robot and task, the same brax PPO settings train in
 * ``model_flax``: the same model env with flax's ``nn.GRUCell`` (six gate
   matmuls a step) in place of the package's fused ``GRUCell`` (two): the
   same weights and function, so the pair times the fusion alone;
+* ``model_nonet``: the model env around ``NoNetModel``, the self-model's
+  interface and hidden-state shapes without its network: everything the
+  env does per step (clipping, the finiteness guard, the task's reward and
+  fall rule, positions, the auto-reset's carried first state) but the GRU
+  and decoder. ``model_nonet`` against ``zero`` is the env's own cost,
+  ``model`` against ``model_nonet`` the network's;
 * ``zero``: a brax Env with the same observation and action sizes whose step
   does next to nothing: the ceiling, PPO's own cost.
 
@@ -36,6 +42,8 @@ steps they used.
       --real-steps 6000000   # a long timed stretch for model / ceiling
   python benchmarks/ppo_speed.py --robot ant --num-envs 4096 --steps 100000000 \
       --envs model,model_flax,zero   # the GRU fusion against the ceiling
+  python benchmarks/ppo_speed.py --robot hopper --num-envs 16384 --steps 100000000 \
+      --envs model,model_nonet,zero   # where the model env's cost goes
   python benchmarks/ppo_speed.py --robot hopper --pipeline --tuples 100000
   python benchmarks/ppo_speed.py --tiny                       # CPU smoke
 """
@@ -134,14 +142,47 @@ def with_flax_gru(model):
       model.config)))
 
 
+class NoNetModel:
+  """A ``SelfModel``'s step interface without its network.
+
+  The hidden state is the model's (``{'gru': [H], 'state': [D]}``, so the
+  env carries as much state), the corrector stores the observation and the
+  prediction is the last state nudged by the action, as ``ZeroCostEnv``
+  steps: a ``ModelEnv`` around it runs all of its own per-step work and no
+  GRU or decoder. The prediction stays near the real start, so its
+  episodes rarely end early (a random-weight GRU's fall at once); brax's
+  auto-reset selects between states every step either way.
+  """
+
+  def __init__(self, model):
+    self.config = model.config  # what ModelEnv checks the robot against
+    self._init_hidden = model.init_hidden
+
+  def init_hidden(self, batch_shape: tuple[int, ...] = ()):
+    return self._init_hidden(batch_shape)
+
+  def observe(self, h, state: jax.Array):
+    return dict(h, state=jnp.asarray(state, jnp.float32))
+
+  def predict(self, h, action: jax.Array):
+    a = jnp.resize(action, h['state'].shape)  # [A] -> [D], repeated
+    nxt = 0.99 * h['state'] + 0.01 * a
+    return dict(h, state=nxt), nxt
+
+
+ENV_NAMES = ('real', 'model', 'model_flax', 'model_nonet', 'zero')
+
+
 def env_variants(model, robot: str, task: str, real) -> dict[str, Any]:
   """The envs ``--envs`` names, each built when called: ``real`` (the MJX
   env ``real``), ``model``, ``model_flax`` (``model`` with flax's GRU
-  cell) and ``zero``."""
+  cell), ``model_nonet`` (the model env without the network) and
+  ``zero``."""
   from zsl_jax.policy.model_env import ModelEnv
   return {'real': lambda: real,
           'model': lambda: ModelEnv(model, robot, task),
           'model_flax': lambda: ModelEnv(with_flax_gru(model), robot, task),
+          'model_nonet': lambda: ModelEnv(NoNetModel(model), robot, task),
           'zero': lambda: ZeroCostEnv(real)}
 
 
@@ -206,7 +247,8 @@ def bench_speed(args, save=lambda rows: None) -> list[dict[str, Any]]:
       print(json.dumps({'num_envs': n, 'env': name, **row[name]}),
             file=sys.stderr, flush=True)
     for a, b in (('model', 'real'), ('model', 'zero'), ('real', 'zero'),
-                 ('model_flax', 'zero'), ('model', 'model_flax')):
+                 ('model_flax', 'zero'), ('model', 'model_flax'),
+                 ('model_nonet', 'zero'), ('model', 'model_nonet')):
       if a in row and b in row:
         row[f'{a}_over_{b}'] = row[a]['sps_train'] / row[b]['sps_train']
     rows.append(row)
@@ -263,7 +305,7 @@ def parse(argv=None) -> argparse.Namespace:
                  help='stand-in model width when --model is not given')
   p.add_argument('--num-envs', default='256,1024,4096,16384')
   p.add_argument('--envs', default='real,model,zero',
-                 help='comma list of: real, model, model_flax, zero')
+                 help=f'comma list of: {", ".join(ENV_NAMES)}')
   p.add_argument('--steps', type=int, default=1_000_000,
                  help='env steps per run (raised to one training step per '
                  'evaluation epoch at least)')
@@ -288,6 +330,9 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--tiny', action='store_true', help='CPU smoke sizes')
   p.add_argument('--out', default=None, help='JSON output file')
   args = p.parse_args(argv)
+  unknown = set(args.envs.split(',')) - set(ENV_NAMES)
+  if unknown and not args.pipeline:
+    p.error(f'--envs: unknown {sorted(unknown)}; choose from {ENV_NAMES}')
   if args.tiny:
     from zsl_jax.data_cli import fill_defaults
     defaults = fill_defaults(p, args, TINY)

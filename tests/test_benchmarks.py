@@ -48,12 +48,14 @@ def test_ppo_speed_tiny(mods, tmp_path):
   # --real-steps gives MJX its own (here the default, cached) budget while
   # the cheap envs run twice as long.
   result = mods['ppo_speed'].main(['--tiny', '--steps', '960',
-                                   '--real-steps', '480', '--out', str(out)])
+                                   '--real-steps', '480', '--envs',
+                                   'real,model,model_nonet,zero',
+                                   '--out', str(out)])
   assert json.loads(out.read_text()) == json.loads(json.dumps(result))
   assert result['device'] == 'cpu' and result['backend'] == 'cpu'
   (row,) = result['rows']
   assert row['num_envs'] == 8 and 'stand-in' in row['model_desc']
-  for name in ('real', 'model', 'zero'):
+  for name in ('real', 'model', 'model_nonet', 'zero'):
     t = row[name]
     assert t['steps'] >= 480
     assert _finite(t['sps_train'], t['sps_wall'], t['compile_s'],
@@ -63,8 +65,48 @@ def test_ppo_speed_tiny(mods, tmp_path):
   assert row['zero']['steps'] >= 960
   assert row['real_ppo_config']['num_timesteps'] == 480
   assert row['ppo_config']['num_timesteps'] == 960
-  for k in ('model_over_real', 'model_over_zero', 'real_over_zero'):
+  for k in ('model_over_real', 'model_over_zero', 'real_over_zero',
+            'model_nonet_over_zero', 'model_over_model_nonet'):
     assert _finite(row[k]) and row[k] > 0
+  with pytest.raises(SystemExit):
+    mods['ppo_speed'].parse(['--envs', 'model,nonet'])
+
+
+def test_model_nonet_env_is_the_model_env_without_the_network(mods):
+  import jax
+  import jax.numpy as jnp
+  from zsl_jax import envs
+  ps = mods['ppo_speed']
+  model = ps.stand_in_model('hopper', 32)
+  variants = ps.env_variants(model, 'hopper', 'walk', envs.make('hopper'))
+  env, full = variants['model_nonet'](), variants['model']()
+
+  @jax.jit
+  def run(rng):
+    s = start = env.reset(rng)
+    s_full = full.reset(rng)
+    for t in range(3):
+      a = jnp.sin(jnp.arange(env.action_size) + t)
+      s = env.step(s, a)
+    return start, s, s_full
+
+  start, s, s_full = run(jax.random.PRNGKey(0))
+  # It carries what the model env carries: the same state pytree and shapes.
+  assert jax.tree.structure(s.pipeline_state) == jax.tree.structure(
+      s_full.pipeline_state)
+  for a, b in zip(jax.tree.leaves(s.pipeline_state),
+                  jax.tree.leaves(s_full.pipeline_state)):
+    assert a.shape == b.shape and a.dtype == b.dtype
+  # Its prediction is the cheap nudge, and the env's own work still runs:
+  # the step count, the fall rule (upright near the real start), positions.
+  x = np.asarray(start.obs)
+  for t in range(3):
+    a = np.sin(np.arange(env.action_size) + t)
+    x = 0.99 * x + 0.01 * np.resize(a, x.shape)
+  np.testing.assert_allclose(s.obs, x, rtol=1e-5, atol=1e-6)
+  assert int(s.pipeline_state.steps) == 3 and float(s.done) == 0.0
+  np.testing.assert_allclose(float(s.metrics['z_position']),
+                             x[env.spec.index('z')], rtol=1e-6)
 
 
 def test_model_step_tiny(mods, tmp_path):

@@ -111,10 +111,16 @@ class ZeroCostEnv(brax_base.Env):
                            done=zero, metrics={'task_reward': zero})
 
   def step(self, state: brax_base.State, action: jax.Array) -> brax_base.State:
-    a = jnp.resize(action, (self._obs,))  # [A] -> [D], repeated
     reward = jnp.mean(action)
-    return state.replace(obs=0.99 * state.obs + 0.01 * a, reward=reward,
+    return state.replace(obs=nudge(state.obs, action), reward=reward,
                          metrics=dict(state.metrics, task_reward=reward))
+
+
+def nudge(x: jax.Array, action: jax.Array) -> jax.Array:
+  """[D] the next state of the cheap envs: ``x`` moved 1 % toward the
+  action ([A], repeated to [D]); it depends on the action, so nothing folds
+  away."""
+  return 0.99 * x + 0.01 * jnp.resize(action, x.shape)
 
 
 def stand_in_model(robot: str, hidden: int, seed: int = 0):
@@ -165,8 +171,7 @@ class NoNetModel:
     return dict(h, state=jnp.asarray(state, jnp.float32))
 
   def predict(self, h, action: jax.Array):
-    a = jnp.resize(action, h['state'].shape)  # [A] -> [D], repeated
-    nxt = 0.99 * h['state'] + 0.01 * a
+    nxt = nudge(h['state'], action)
     return dict(h, state=nxt), nxt
 
 

@@ -7,6 +7,8 @@ fixed random linear policy of the observation (so nothing folds away), for
 * ``model``: ``ModelEnv`` of a random-weight GRU-``--hidden`` self-model with
   the package's fused ``GRUCell`` (two gate matmuls a step);
 * ``model_flax``: the same weights with flax's ``nn.GRUCell`` (six);
+* ``model_nonet``: the model env without its network
+  (``ppo_speed.NoNetModel``): the env's own per-step work alone;
 * ``zero``: ``ppo_speed.ZeroCostEnv``, the same sizes and next to no work.
 
 Per env and batch size: the best of ``--repeats`` timed calls after one
@@ -39,7 +41,7 @@ from zsl_jax.jsonio import write_json
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import ppo_speed  # noqa: E402  (its stand-in model and zero-cost env)
 
-ENVS = ('model', 'model_flax', 'zero')
+ENVS = ('model', 'model_flax', 'model_nonet', 'zero')
 # One launch each on a GPU: fusions (Triton GEMMs are fusions too), custom
 # calls (cuBLAS GEMMs) and dots XLA left unfused, counted outside the
 # computations that fusions call (their bodies run inside the one launch).
@@ -50,7 +52,7 @@ _HEADER = re.compile(r'^(?:ENTRY\s+)?(%[\w.\-]+)\s.*\{\s*$')
 
 def make_envs(robot: str, task: str, hidden: int, seed: int
               ) -> dict[str, Any]:
-  """The three envs of one robot, by name (``ppo_speed``'s, built)."""
+  """The envs of ``ENVS`` for one robot, by name (``ppo_speed``'s, built)."""
   from zsl_jax import envs
   model = ppo_speed.stand_in_model(robot, hidden, seed)
   variants = ppo_speed.env_variants(model, robot, task,

@@ -116,13 +116,17 @@ def test_model_step_tiny(mods, tmp_path):
   assert json.loads(out.read_text()) == json.loads(json.dumps(result))
   (row,) = result['rows']
   assert row['batch'] == 4 and result['hidden'] == 32
-  for name in ('model', 'model_flax', 'zero'):
+  for name in ('model', 'model_flax', 'model_nonet', 'zero'):
     t = row[name]
     assert _finite(t['us_per_step'], t['sps'], t['compile_s'])
     assert t['us_per_step'] > 0 and t['launches'] > 0
-  # The fused GRU launches fewer kernels than flax's, for the same function.
+  # The fused GRU launches fewer kernels than flax's, for the same function,
+  # and the network's kernels are on top of the env's own.
   assert row['model']['launches'] < row['model_flax']['launches']
-  assert _finite(row['model_extra_us'], row['model_flax_extra_us'])
+  assert row['zero']['launches'] <= row['model_nonet']['launches'] < \
+      row['model']['launches']
+  assert _finite(row['model_extra_us'], row['model_flax_extra_us'],
+                 row['model_nonet_extra_us'])
 
 
 def test_model_flax_env_is_the_same_env(mods):

@@ -41,7 +41,7 @@ from zsl_jax.jsonio import write_json
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import ppo_speed  # noqa: E402  (its stand-in model and zero-cost env)
 
-ENVS = ('model', 'model_flax', 'model_nonet', 'zero')
+ENVS = tuple(n for n in ppo_speed.ENV_NAMES if n != 'real')  # no MJX here
 # One launch each on a GPU: fusions (Triton GEMMs are fusions too), custom
 # calls (cuBLAS GEMMs) and dots XLA left unfused, counted outside the
 # computations that fusions call (their bodies run inside the one launch).
@@ -124,9 +124,7 @@ def parse(argv=None) -> argparse.Namespace:
                  help='CPU smoke sizes (hidden 32, batch 4, 5 steps)')
   p.add_argument('--out', default=None, help='JSON output file')
   args = p.parse_args(argv)
-  unknown = set(args.envs.split(',')) - set(ENVS)
-  if unknown:
-    p.error(f'unknown --envs {sorted(unknown)}; choose from {ENVS}')
+  ppo_speed.check_env_names(p, args.envs, ENVS)
   if args.tiny:
     from zsl_jax.data_cli import fill_defaults
     fill_defaults(p, args, dict(hidden=32, batch_sizes='4', steps=5,

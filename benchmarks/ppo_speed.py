@@ -56,7 +56,7 @@ import json
 import os
 import sys
 import time
-from typing import Any
+from typing import Any, Sequence
 
 import jax
 import jax.numpy as jnp
@@ -176,6 +176,16 @@ class NoNetModel:
 
 
 ENV_NAMES = ('real', 'model', 'model_flax', 'model_nonet', 'zero')
+
+
+def check_env_names(parser: argparse.ArgumentParser, envs: str,
+                    allowed: Sequence[str]) -> None:
+  """Exits through ``parser`` if the comma list ``envs`` names an env
+  outside ``allowed``."""
+  unknown = set(envs.split(',')) - set(allowed)
+  if unknown:
+    parser.error(f'unknown --envs {sorted(unknown)}; choose from '
+                 f'{tuple(allowed)}')
 
 
 def env_variants(model, robot: str, task: str, real) -> dict[str, Any]:
@@ -335,9 +345,8 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--tiny', action='store_true', help='CPU smoke sizes')
   p.add_argument('--out', default=None, help='JSON output file')
   args = p.parse_args(argv)
-  unknown = set(args.envs.split(',')) - set(ENV_NAMES)
-  if unknown and not args.pipeline:
-    p.error(f'--envs: unknown {sorted(unknown)}; choose from {ENV_NAMES}')
+  if not args.pipeline:
+    check_env_names(p, args.envs, ENV_NAMES)
   if args.tiny:
     from zsl_jax.data_cli import fill_defaults
     defaults = fill_defaults(p, args, TINY)

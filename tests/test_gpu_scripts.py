@@ -72,3 +72,30 @@ def test_finished_call_leaves_one_tarball(tmp_path):
   assert 'run_1.json' in _names(out / 'whole.tgz')
   time.sleep(1.5)
   assert sorted(p.name for p in out.iterdir()) == ['whole.tgz']
+
+
+def test_transfer_option_flags(tmp_path):
+  # transfer.sh's NAME:FLAGS options: "=" after a flag becomes a space and
+  # "+" joins flags, each option's runs under a label of their own.
+  stub = tmp_path / 'bin'
+  stub.mkdir()
+  calls = tmp_path / 'calls.txt'
+  (stub / 'python3').write_text(f'#!/bin/sh\necho "$@" >> {calls}\n')
+  (stub / 'python3').chmod(0o755)
+  env = dict(os.environ, O=str(tmp_path / 'o'), OUT=str(tmp_path / 'out'),
+             SNAPSHOT_S='0', ROBOTS='hopper', SEED='3', TINY='1',
+             OPTIONS='single penalty:--dataset-starts=1.0+--ppo=episode_length=20',
+             PATH=f'{stub}{os.pathsep}{os.environ["PATH"]}')
+  proc = subprocess.run(['bash', str(COMMON.parent / 'transfer.sh')], env=env,
+                        capture_output=True, text=True, timeout=60)
+  assert proc.returncode == 0, proc.stdout + proc.stderr
+  runs = [line.split() for line in calls.read_text().splitlines()
+          if 'transfer.py' in line and '--summary' not in line
+          and '--prepare' not in line]
+  by_option = {r[r.index('--option') + 1]: r for r in runs}
+  assert sorted(by_option) == ['penalty', 'single']
+  pen = ' '.join(by_option['penalty'])
+  assert '--dataset-starts 1.0 --ppo episode_length=20' in pen
+  assert '--label penalty_dataset_starts_1_0_ppo_episode_length_20' in pen
+  assert '--label' not in by_option['single']
+  assert all('--seed 3' in ' '.join(r) and '--tiny' in r for r in runs)

@@ -7,7 +7,8 @@
 # under each option of OPTIONS; transfer.py's JSON per configuration
 # (skipped when it exists), the table at the end.
 #   ROBOTS="hopper halfcheetah" OPTIONS="single threshold" bash benchmarks/gpu/transfer.sh
-# An option NAME:FLAGS adds flags to it, e.g. "single:--ppo=episode_length=100".
+# An option NAME:FLAGS adds flags to it, e.g. "single:--ppo=episode_length=100";
+# "+" joins several ("penalty:--dataset-starts=1.0+--ppo=episode_length=20").
 # PPO_SEEDS="11 12" trains each option again with those PPO seeds on the same
 # fitted models (transfer.py --ppo-seed; the table's rows average them).
 source "$(dirname "$0")/common.sh"
@@ -21,7 +22,7 @@ option() {  # robot spec: the option with PPO's seed SEED, then each of PPO_SEED
   local r=$1 spec=$2 o=${2%%:*} flags=() label=() name p
   name=$(echo "${spec//--/}" | tr -c 'a-zA-Z0-9_\n' '_')
   if [ "$o" != "$spec" ]; then
-    flags=(${spec#*:}); label=(--label $name)
+    flags=${spec#*:}; flags=(${flags//+/ }); label=(--label $name)
     flags=("${flags[@]/=/ }")  # --ppo=episode_length=100 -> --ppo episode_length=100
   fi
   tx --robot $r --option $o "${label[@]}" ${flags[@]} > $O/${r}_$name.log 2>&1

@@ -24,18 +24,23 @@ pytestmark = pytest.mark.skipif(
     reason='needs bash')
 
 
+def _stub_python(tmp_path, body: str = 'echo stub') -> str:
+  """A PATH whose python3 is a shell stub running ``body``: common.sh's one
+  python3 call at source time writes versions.txt (importing jax, brax,
+  mujoco: seconds), and the sweep scripts' runs are what a test checks."""
+  stub = tmp_path / 'bin'
+  stub.mkdir(exist_ok=True)
+  (stub / 'python3').write_text(f'#!/bin/sh\n{body}\n')
+  (stub / 'python3').chmod(0o755)
+  return f'{stub}{os.pathsep}{os.environ["PATH"]}'
+
+
 def _run(tmp_path, name: str, body: str, timeout: float, snapshot_s: int):
   script = tmp_path / f'{name}.sh'
   script.write_text(f'source {COMMON}\n{body}\n')
-  # common.sh's one python3 call at source time writes versions.txt
-  # (importing jax, brax, mujoco: seconds); a stub keeps the timing exact.
-  stub = tmp_path / 'bin'
-  stub.mkdir(exist_ok=True)
-  (stub / 'python3').write_text('#!/bin/sh\necho stub\n')
-  (stub / 'python3').chmod(0o755)
   env = dict(os.environ, NAME=name, O=str(tmp_path / name),
              OUT=str(tmp_path / 'out'), SNAPSHOT_S=str(snapshot_s),
-             PATH=f'{stub}{os.pathsep}{os.environ["PATH"]}')
+             PATH=_stub_python(tmp_path))
   t0 = time.monotonic()
   # A pipe, as the device tool reads a call's output: the detached loop
   # must not hold it open after the script ends.
@@ -77,15 +82,11 @@ def test_finished_call_leaves_one_tarball(tmp_path):
 def test_transfer_option_flags(tmp_path):
   # transfer.sh's NAME:FLAGS options: "=" after a flag becomes a space and
   # "+" joins flags, each option's runs under a label of their own.
-  stub = tmp_path / 'bin'
-  stub.mkdir()
   calls = tmp_path / 'calls.txt'
-  (stub / 'python3').write_text(f'#!/bin/sh\necho "$@" >> {calls}\n')
-  (stub / 'python3').chmod(0o755)
   env = dict(os.environ, O=str(tmp_path / 'o'), OUT=str(tmp_path / 'out'),
              SNAPSHOT_S='0', ROBOTS='hopper', SEED='3', TINY='1',
              OPTIONS='single penalty:--dataset-starts=1.0+--ppo=episode_length=20',
-             PATH=f'{stub}{os.pathsep}{os.environ["PATH"]}')
+             PATH=_stub_python(tmp_path, f'echo "$@" >> {calls}'))
   proc = subprocess.run(['bash', str(COMMON.parent / 'transfer.sh')], env=env,
                         capture_output=True, text=True, timeout=60)
   assert proc.returncode == 0, proc.stdout + proc.stderr
@@ -99,3 +100,13 @@ def test_transfer_option_flags(tmp_path):
   assert '--label penalty_dataset_starts_1_0_ppo_episode_length_20' in pen
   assert '--label' not in by_option['single']
   assert all('--seed 3' in ' '.join(r) and '--tiny' in r for r in runs)
+
+
+def test_spec_flags(tmp_path):
+  # The NAME:FLAGS rule pipelines.sh's VARIANTS and transfer.sh's OPTIONS
+  # share: "+" joins flags, a bare NAME has none.
+  proc, _, _ = _run(tmp_path, 'spec', 'echo "[$(spec_flags a:--x=1+--y=2)]"\n'
+                    'echo "[$(spec_flags base)]"\necho "[$(spec_flags b:--z)]"',
+                    timeout=30, snapshot_s=0)
+  assert proc.returncode == 0, proc.stdout
+  assert proc.stdout.splitlines()[-3:] == ['[--x=1 --y=2]', '[]', '[--z]']

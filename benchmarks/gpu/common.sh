@@ -30,6 +30,10 @@ left() { local l=$(( ${LIMIT:-540} - $(elapsed) )); echo $(( l > 0 ? l : 1 )); }
 # Runs shell commands (where `zsl` may appear) in a child shell cut off at
 # the call's LIMIT: `timeout` cannot run a shell function itself.
 limited() { timeout $(left) bash -c "$(declare -f zsl); cd /tmp; set -e; $*"; }
+# The flags of a sweep's NAME:FLAGS spec (pipelines.sh's VARIANTS,
+# transfer.sh's OPTIONS), "+" joining several, as one space-separated line;
+# nothing for a bare NAME.
+spec_flags() { local s=$1; [ "${s%%:*}" = "$s" ] && return 0; s=${s#*:}; echo "${s//+/ }"; }
 pack() {  # pack FILE: $O as a tarball; small: no checkpoints or datasets (16 MiB a file)
   tar czf "$1" --exclude='*.npz' --exclude='checkpoints' \
     --exclude='selfmodel' --exclude='train' --exclude='policy' \

@@ -12,10 +12,10 @@ X=(); [ "${TINY:-0}" = 1 ] && X=(--tiny)
 RUNS=()
 for r in $ROBOTS; do
   for v in $VARIANTS; do
-    name=${v%%:*}; flags=""; [ "$name" != "$v" ] && flags=${v#*:}
+    name=${v%%:*}; flags=$(spec_flags "$v")
     run=$r; [ "$name" != base ] && run=${r}_$name
     RUNS+=($run)
-    limited "zsl run --robot $r --tasks ${TASKS:-walk,jump} --out $O/$run --no-progress --force ${X[*]} ${EXTRA:-} ${flags//+/ }" > $O/run_$run.log 2>&1 &
+    limited "zsl run --robot $r --tasks ${TASKS:-walk,jump} --out $O/$run --no-progress --force ${X[*]} ${EXTRA:-} $flags" > $O/run_$run.log 2>&1 &
   done
 done
 wait

@@ -22,7 +22,7 @@ option() {  # robot spec: the option with PPO's seed SEED, then each of PPO_SEED
   local r=$1 spec=$2 o=${2%%:*} flags=() label=() name p
   name=$(echo "${spec//--/}" | tr -c 'a-zA-Z0-9_\n' '_')
   if [ "$o" != "$spec" ]; then
-    flags=${spec#*:}; flags=(${flags//+/ }); label=(--label $name)
+    flags=($(spec_flags "$spec")); label=(--label $name)
     flags=("${flags[@]/=/ }")  # --ppo=episode_length=100 -> --ppo episode_length=100
   fi
   tx --robot $r --option $o "${label[@]}" ${flags[@]} > $O/${r}_$name.log 2>&1

@@ -147,6 +147,24 @@ def test_fused_gru_is_flax_gru():
   want, _ = nn.GRUCell(features=16).apply(params, h, x)
   np.testing.assert_allclose(got, want, rtol=1e-5, atol=1e-6)
   assert float(jnp.abs(got - h).max()) > 0.1  # not the identity
+  # The elementwise input projection: the same function, with no GEMM of
+  # the 3 input features left; inputs above its size keep the GEMM.
+  ew = GRUCell(features=16, elementwise_inputs=3)
+  got_ew, _ = ew.apply(params, h, x)
+  np.testing.assert_allclose(got_ew, want, rtol=1e-5, atol=1e-6)
+  # Its gradient too (a custom VJP of two GEMMs), w.r.t. params and input.
+  loss = lambda cell: lambda p, i: jnp.sum(jnp.sin(cell.apply(p, h, i)[0]))
+  for a, b in zip(jax.grad(loss(ew), (0, 1))(params, x),
+                  jax.grad(loss(GRUCell(features=16)), (0, 1))(params, x)):
+    jax.tree.map(lambda u, v: np.testing.assert_allclose(
+        u, v, rtol=1e-5, atol=1e-5), a, b)
+  dots = lambda cell, p, inputs: str(jax.make_jaxpr(
+      lambda c, i: cell.apply(p, c, i))(h, inputs)).count('dot_general[')
+  assert dots(ew, params, x) == 1
+  assert dots(GRUCell(features=16), params, x) == 2
+  wide = jax.random.normal(jax.random.PRNGKey(4), (5, 4))
+  wide_params = GRUCell(features=16).init(jax.random.PRNGKey(0), h, wide)
+  assert dots(ew, wide_params, wide) == 2
 
 
 def test_jit_and_vmap(model):

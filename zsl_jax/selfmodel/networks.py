@@ -8,6 +8,7 @@ to a sensor state. All inputs and outputs here are in normalised units.
 
 from __future__ import annotations
 
+import functools
 from typing import Sequence
 
 import flax.linen as nn
@@ -36,6 +37,35 @@ class _Affine(nn.Module):
     return kernel, bias
 
 
+@jax.custom_vjp
+def small_input_projection(x: jax.Array, w: jax.Array) -> jax.Array:
+  """``x @ w`` as I multiply-adds of broadcasts (x: [..., I], w: [I, F]).
+
+  Elementwise work, which XLA fuses into the consumer's kernel: no GEMM and
+  no [..., F] result written to memory and read back. The gradient is two
+  GEMMs, as the product's own: unrolled, its I reductions over the batch
+  made a fit's step on a GPU 15 % slower for ant's 8 actions (session 52).
+  """
+  out = x[..., 0:1] * w[0]
+  for k in range(1, x.shape[-1]):
+    out = out + x[..., k:k + 1] * w[k]
+  return out
+
+
+def _projection_fwd(x, w):
+  return small_input_projection(x, w), (x, w)
+
+
+def _projection_bwd(residuals, g):
+  x, w = residuals
+  flat_x = x.reshape(-1, x.shape[-1])
+  flat_g = g.reshape(-1, g.shape[-1])
+  return g @ w.T, flat_x.T @ flat_g
+
+
+small_input_projection.defvjp(_projection_fwd, _projection_bwd)
+
+
 class GRUCell(nn.Module):
   """flax's ``nn.GRUCell`` with its six gate matmuls done as two.
 
@@ -54,11 +84,22 @@ class GRUCell(nn.Module):
   0.04 on ant, 1.00 +- 0.03 on humanoid, three runs each;
   ``benchmarks/RESULTS.md``, session 46).
 
+  With ``elementwise_inputs`` = N > 0, inputs of at most N features (an
+  action: 3 for hopper, 8 for ant) are projected by
+  :func:`small_input_projection` instead of a GEMM: elementwise work that
+  XLA fuses into the gates' own kernel, so the [..., 3H] input projection
+  is never written to memory and read back (at 16,384 envs on a GPU, a GEMM
+  with K = 3 and a 48 MB result every step). The same function and
+  gradient up to float rounding.
+
   Attributes:
     features: H.
+    elementwise_inputs: the largest input size projected elementwise; 0:
+      always a GEMM.
   """
 
   features: int
+  elementwise_inputs: int = 0
 
   @nn.compact
   def __call__(self, carry: jax.Array, inputs: jax.Array
@@ -72,7 +113,12 @@ class GRUCell(nn.Module):
     w_h, b_h = zip(*(_Affine(self.features, g == 'n',
                              nn.initializers.orthogonal(),
                              name=f'h{g}')(self.features) for g in GATES))
-    gi = jnp.split(inputs @ jnp.concatenate(w_i, axis=1), 3, axis=-1)
+    w_in = jnp.concatenate(w_i, axis=1)  # [I, 3H]
+    if n_in <= self.elementwise_inputs:
+      gi = small_input_projection(inputs, w_in)
+    else:
+      gi = inputs @ w_in
+    gi = jnp.split(gi, 3, axis=-1)
     gh = jnp.split(h @ jnp.concatenate(w_h, axis=1), 3, axis=-1)
     # Biases per gate, in flax's order of additions, not concatenated: a
     # concatenation with the absent hr / hz biases is a pad that XLA does
@@ -109,7 +155,21 @@ class Decoder(nn.Module):
                         self.out_init_scale, 'fan_in', 'truncated_normal'))(h)
 
 
-GRU_CELLS = {'fused': GRUCell, 'flax': nn.GRUCell}
+# The largest input the default cell projects elementwise. The predictor's
+# input is the action: 3 (hopper) to 8 (ant) features project that way, the
+# corrector's sensor state and humanoid's 17 actions keep the GEMM. On an
+# H100 and an H200 (benchmarks/model_step.py, session 52) the elementwise
+# projection cut a GRU-256 model env step by 11-24 % for A = 3 to 8 and
+# made humanoid's (17) 8-12 % slower: 17 broadcasts a gate fuse badly; a
+# fit's step costs the same either way (benchmarks/fit_step.py).
+ELEMENTWISE_INPUTS = 8
+
+# 'fused': the fused cell, small inputs projected elementwise; 'fused_gemm':
+# the same with every input a GEMM (the cell before session 52); 'flax':
+# flax's own cell. One function and one parameter tree.
+GRU_CELLS = {
+    'fused': functools.partial(GRUCell, elementwise_inputs=ELEMENTWISE_INPUTS),
+    'fused_gemm': GRUCell, 'flax': nn.GRUCell}
 
 
 class SelfModelNet(nn.Module):
@@ -119,8 +179,11 @@ class SelfModelNet(nn.Module):
     hidden_size: GRU width H (both GRUs).
     decoder_layers: decoder hidden widths.
     state_size: D.
-    gru: 'fused' (:class:`GRUCell`) or 'flax' (``nn.GRUCell``): the same
-      function and parameters, computed with two matmuls or six.
+    gru: 'fused' (:class:`GRUCell` with inputs of up to
+      ``ELEMENTWISE_INPUTS`` features projected elementwise), 'fused_gemm'
+      (every input a GEMM) or 'flax' (``nn.GRUCell``): the same function
+      and parameters, computed with one or two matmuls (the predictor's
+      action; the corrector's state), two, or six.
     prior_scale: beta of a randomized prior function (Osband et al., 2018):
       a second decoder, kept at its random init, whose output times beta is
       added to the trained decoder's. 0 (default): no prior, and no

@@ -9,6 +9,11 @@ fixed random linear policy of the observation (so nothing folds away), for
 * ``model_flax``: the same weights with flax's ``nn.GRUCell`` (six);
 * ``model_nonet``: the model env without its network
   (``ppo_speed.NoNetModel``): the env's own per-step work alone;
+* ``model_gemm``: ``model`` with the action's projection a GEMM
+  (``GRU_CELLS['fused_gemm']``, the cell before session 52);
+* ``model_f32``, ``model_tf32``, ``model_bf16``: ``model`` with the
+  self-model's products at those dot presets (``ppo_speed.AtPrecision``;
+  TF32 on a GPU only, so a CPU's default list leaves it out);
 * ``zero``: ``ppo_speed.ZeroCostEnv``, the same sizes and next to no work.
 
 Per env and batch size: the best of ``--repeats`` timed calls after one
@@ -19,7 +24,14 @@ launch, and at 4,096 envs a GRU-256 step is bound by those, not by its
 arithmetic). ``ppo_speed.py --envs model,model_flax,zero`` times the same
 envs inside PPO.
 
+``--wrap`` steps each env inside brax's training wrappers (``EpisodeWrapper``
+and ``AutoResetWrapper``, as PPO trains it), so the auto-reset's selects
+over the env's state count too; ``--hlo-dir`` writes each compiled step
+loop's optimized HLO there, to read which fusions a step launches.
+
   python benchmarks/model_step.py --robot ant --batch-sizes 1024,4096,16384
+  python benchmarks/model_step.py --robot hopper --batch-sizes 16384 --wrap \
+      --hlo-dir hlo/
   python benchmarks/model_step.py --tiny   # CPU smoke
 """
 
@@ -30,7 +42,7 @@ import os
 import re
 import sys
 import time
-from typing import Any
+from typing import Any, Sequence
 
 import jax
 import jax.numpy as jnp
@@ -45,19 +57,29 @@ ENVS = tuple(n for n in ppo_speed.ENV_NAMES if n != 'real')  # no MJX here
 # One launch each on a GPU: fusions (Triton GEMMs are fusions too), custom
 # calls (cuBLAS GEMMs) and dots XLA left unfused, counted outside the
 # computations that fusions call (their bodies run inside the one launch).
-_LAUNCH = re.compile(r'=\s*\S+\s+(fusion|custom-call|dot|convolution)\(')
+# (A result's type may be a tuple with spaces: a cuBLAS call returns its
+# workspace beside the product.)
+_LAUNCH = re.compile(
+    r'=\s*(?:\([^=]*?\)|\S+)\s+(fusion|custom-call|dot|convolution)\(')
 _CALLS = re.compile(r'\bfusion\(.*?calls=(%[\w.\-]+)')
 _HEADER = re.compile(r'^(?:ENTRY\s+)?(%[\w.\-]+)\s.*\{\s*$')
 
 
-def make_envs(robot: str, task: str, hidden: int, seed: int
-              ) -> dict[str, Any]:
-  """The envs of ``ENVS`` for one robot, by name (``ppo_speed``'s, built)."""
+def runnable_envs() -> tuple[str, ...]:
+  """The ``ENVS`` this backend steps (XLA's CPU has no TF32 products)."""
+  cpu = jax.default_backend() == 'cpu'
+  return tuple(n for n in ENVS if not (cpu and n == 'model_tf32'))
+
+
+def make_envs(robot: str, task: str, hidden: int, seed: int,
+              names: Sequence[str] | None = None) -> dict[str, Any]:
+  """The envs ``names`` (default ``runnable_envs()``) for one robot, by name
+  (``ppo_speed``'s, built)."""
   from zsl_jax import envs
   model = ppo_speed.stand_in_model(robot, hidden, seed)
   variants = ppo_speed.env_variants(model, robot, task,
                                     envs.make(robot, task=task))
-  return {name: variants[name]() for name in ENVS}
+  return {name: variants[name]() for name in (names or runnable_envs())}
 
 
 def launches(hlo_text: str) -> int:
@@ -74,9 +96,21 @@ def launches(hlo_text: str) -> int:
   return count
 
 
-def time_env(env, batch: int, steps: int, repeats: int, seed: int
-             ) -> dict[str, Any]:
+def training_wrapped(env):
+  """``env`` in brax's per-env training wrappers, as PPO steps it: episode
+  limit and truncation (``EpisodeWrapper``) and auto-reset (``AutoResetWrapper``);
+  the vmap stays ours."""
+  from brax.envs.wrappers import training as brax_training
+  return brax_training.AutoResetWrapper(brax_training.EpisodeWrapper(
+      env, int(env.episode_length), action_repeat=1))
+
+
+def time_env(env, batch: int, steps: int, repeats: int, seed: int,
+             hlo_path: str | None = None) -> dict[str, Any]:
   """Times ``steps`` vmapped steps of ``batch`` envs.
+
+  Args:
+    hlo_path: where to write the compiled step loop's optimized HLO text.
 
   Returns:
     {'us_per_step', 'sps', 'compile_s', 'launches', 'times_s'}.
@@ -95,6 +129,10 @@ def time_env(env, batch: int, steps: int, repeats: int, seed: int
   t0 = time.perf_counter()
   compiled = jax.jit(run).lower(state).compile()
   compile_s = time.perf_counter() - t0
+  hlo = compiled.as_text()
+  if hlo_path:
+    with open(hlo_path, 'w') as f:
+      f.write(hlo)
   jax.block_until_ready(compiled(state))  # warm-up
   times = []
   for _ in range(repeats):
@@ -103,7 +141,7 @@ def time_env(env, batch: int, steps: int, repeats: int, seed: int
     times.append(time.perf_counter() - t0)
   best = min(times)
   return {'us_per_step': 1e6 * best / steps, 'sps': batch * steps / best,
-          'compile_s': compile_s, 'launches': launches(compiled.as_text()),
+          'compile_s': compile_s, 'launches': launches(hlo),
           'times_s': times}
 
 
@@ -117,13 +155,22 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--steps', type=int, default=1000,
                  help='steps per timed call (one lax.scan)')
   p.add_argument('--repeats', type=int, default=5)
-  p.add_argument('--envs', default=','.join(ENVS),
-                 help=f'comma list of: {", ".join(ENVS)}')
+  p.add_argument('--envs', default=None,
+                 help=f'comma list of: {", ".join(ENVS)} (default: all that '
+                 'this backend runs)')
   p.add_argument('--seed', type=int, default=0)
+  p.add_argument('--wrap', action='store_true',
+                 help="step inside brax's EpisodeWrapper + AutoResetWrapper, "
+                      'as PPO does')
+  p.add_argument('--hlo-dir', default=None,
+                 help="write each step loop's optimized HLO here "
+                      '(ROBOT_ENV_BB.hlo.txt)')
   p.add_argument('--tiny', action='store_true',
                  help='CPU smoke sizes (hidden 32, batch 4, 5 steps)')
   p.add_argument('--out', default=None, help='JSON output file')
   args = p.parse_args(argv)
+  if args.envs is None:
+    args.envs = ','.join(runnable_envs())
   ppo_speed.check_env_names(p, args.envs, ENVS)
   if args.tiny:
     from zsl_jax.data_cli import fill_defaults
@@ -135,16 +182,25 @@ def parse(argv=None) -> argparse.Namespace:
 def main(argv=None) -> dict[str, Any]:
   args = parse(argv)
   from zsl_jax import data as data_lib
-  envs = make_envs(args.robot, args.task, args.hidden, args.seed)
   names = args.envs.split(',')
+  envs = make_envs(args.robot, args.task, args.hidden, args.seed, names)
+  if args.wrap:
+    envs = {name: training_wrapped(env) for name, env in envs.items()}
+  if args.hlo_dir:
+    os.makedirs(args.hlo_dir, exist_ok=True)
   result: dict[str, Any] = {
       'robot': args.robot, 'task': args.task, 'hidden': args.hidden,
       'steps': args.steps, 'repeats': args.repeats, 'tiny': bool(args.tiny),
+      'wrapped': bool(args.wrap),
       **data_lib.where_run(), 'versions': data_lib.versions(), 'rows': []}
   for b in [int(x) for x in args.batch_sizes.split(',') if x]:
     row: dict[str, Any] = {'batch': b}
     for name in names:
-      row[name] = time_env(envs[name], b, args.steps, args.repeats, args.seed)
+      hlo_path = (os.path.join(args.hlo_dir,
+                               f'{args.robot}_{name}_B{b}.hlo.txt')
+                  if args.hlo_dir else None)
+      row[name] = time_env(envs[name], b, args.steps, args.repeats, args.seed,
+                           hlo_path)
       print(f'{args.robot} B={b} {name}: {row[name]["us_per_step"]:.1f} us '
             f'a step, {row[name]["launches"]} launches', file=sys.stderr,
             flush=True)
@@ -159,7 +215,7 @@ def main(argv=None) -> dict[str, Any]:
       write_json(args.out, result)  # a run cut short keeps the sizes done
   print(f'\n{args.robot}/{args.task} env steps on {result["device"]} '
         f'(GRU-{args.hidden}, {args.steps}-step scans, best of '
-        f'{args.repeats})')
+        f'{args.repeats}{", in the training wrappers" if args.wrap else ""})')
   print('| B | env | us / step | steps/s | launches | compile s |\n'
         '|---:|---|---:|---:|---:|---:|')
   for row in result['rows']:

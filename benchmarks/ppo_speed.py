@@ -16,6 +16,15 @@ For one robot and task, the same brax PPO settings train in
   fall rule, positions, the auto-reset's carried first state) but the GRU
   and decoder. ``model_nonet`` against ``zero`` is the env's own cost,
   ``model`` against ``model_nonet`` the network's;
+* ``model_gemm``: the model env with the fused cell's input projection a
+  GEMM whatever its size (``GRU_CELLS['fused_gemm']``, the cell before
+  session 52), where the default projects an action of up to 8 features
+  elementwise: no GEMM of K = A and no [B, 3H] projection written to
+  memory and read back each step;
+* ``model_f32``, ``model_tf32``, ``model_bf16``: ``model`` with the
+  self-model's products at the float32, TensorFloat-32 or bfloat16 dot
+  preset (``AtPrecision``; TF32 needs a GPU): whether JAX's default is
+  float32 and what the tensor cores buy;
 * ``zero``: a brax Env with the same observation and action sizes whose step
   does next to nothing: the ceiling, PPO's own cost.
 
@@ -44,6 +53,8 @@ steps they used.
       --envs model,model_flax,zero   # the GRU fusion against the ceiling
   python benchmarks/ppo_speed.py --robot hopper --num-envs 16384 --steps 100000000 \
       --envs model,model_nonet,zero   # where the model env's cost goes
+  python benchmarks/ppo_speed.py --robot hopper --num-envs 16384 --steps 100000000 \
+      --envs model,model_gemm,zero   # the GRU's input projection
   python benchmarks/ppo_speed.py --robot hopper --pipeline --tuples 100000
   python benchmarks/ppo_speed.py --tiny                       # CPU smoke
 """
@@ -52,6 +63,7 @@ from __future__ import annotations
 
 import argparse
 import dataclasses
+import functools
 import json
 import os
 import sys
@@ -133,19 +145,56 @@ def stand_in_model(robot: str, hidden: int, seed: int = 0):
   return SelfModel.create(cfg, jax.random.PRNGKey(seed))
 
 
-@dataclasses.dataclass(frozen=True)
-class FlaxGRUConfig(SelfModelConfig):
-  """A ``SelfModelConfig`` whose network steps flax's ``nn.GRUCell``."""
+@functools.lru_cache(maxsize=None)
+def cell_config(cell: str) -> type:
+  """A ``SelfModelConfig`` subclass whose network steps another GRU cell
+  (a ``networks.GRU_CELLS`` name); no fields of its own, so that the same
+  ``**asdict(config)`` builds it."""
 
-  @property
-  def net(self):
-    return dataclasses.replace(super().net, gru='flax')
+  class Config(SelfModelConfig):
+    @property
+    def net(self):
+      return dataclasses.replace(super().net, gru=cell)
+
+  Config.__name__ = Config.__qualname__ = f'{cell.capitalize()}GRUConfig'
+  return dataclasses.dataclass(frozen=True)(Config)
+
+
+def with_gru_cell(model, cell: str):
+  """The same self-model (same weights) computed with another GRU cell."""
+  return model.replace(config=cell_config(cell)(**dataclasses.asdict(
+      model.config)))
 
 
 def with_flax_gru(model):
   """The same self-model (same weights) computed with flax's GRU cell."""
-  return model.replace(config=FlaxGRUConfig(**dataclasses.asdict(
-      model.config)))
+  return with_gru_cell(model, 'flax')
+
+
+# The model's matrix products at these dot presets (``model_tf32`` etc.).
+PRECISIONS = {'f32': 'F32_F32_F32', 'tf32': 'TF32_TF32_F32',
+              'bf16': 'BF16_BF16_F32'}
+
+
+class AtPrecision:
+  """A self-model whose steps trace their matrix products at a dot preset
+  (``jax.default_matmul_precision``), the rest of it delegated: what TF32
+  or bfloat16 tensor-core products would buy the model env. Only the
+  model's products; the policy's and PPO's keep JAX's default."""
+
+  def __init__(self, model, precision: str):
+    self._model, self._preset = model, PRECISIONS[precision]
+
+  def __getattr__(self, name):
+    return getattr(self._model, name)
+
+  def observe(self, h, state):
+    with jax.default_matmul_precision(self._preset):
+      return self._model.observe(h, state)
+
+  def predict(self, h, action):
+    with jax.default_matmul_precision(self._preset):
+      return self._model.predict(h, action)
 
 
 class NoNetModel:
@@ -175,7 +224,8 @@ class NoNetModel:
     return dict(h, state=nxt), nxt
 
 
-ENV_NAMES = ('real', 'model', 'model_flax', 'model_nonet', 'zero')
+ENV_NAMES = ('real', 'model', 'model_flax', 'model_gemm', 'model_nonet',
+             'model_f32', 'model_tf32', 'model_bf16', 'zero')
 
 
 def check_env_names(parser: argparse.ArgumentParser, envs: str,
@@ -191,13 +241,23 @@ def check_env_names(parser: argparse.ArgumentParser, envs: str,
 def env_variants(model, robot: str, task: str, real) -> dict[str, Any]:
   """The envs ``--envs`` names, each built when called: ``real`` (the MJX
   env ``real``), ``model``, ``model_flax`` (``model`` with flax's GRU
-  cell), ``model_nonet`` (the model env without the network) and
+  cell), ``model_gemm`` (every input projection a GEMM),
+  ``model_nonet`` (the model env without the network), ``model_f32``,
+  ``model_tf32``, ``model_bf16`` (its products at those presets) and
   ``zero``."""
   from zsl_jax.policy.model_env import ModelEnv
   return {'real': lambda: real,
           'model': lambda: ModelEnv(model, robot, task),
           'model_flax': lambda: ModelEnv(with_flax_gru(model), robot, task),
           'model_nonet': lambda: ModelEnv(NoNetModel(model), robot, task),
+          'model_gemm': lambda: ModelEnv(with_gru_cell(model, 'fused_gemm'),
+                                         robot, task),
+          'model_f32': lambda: ModelEnv(AtPrecision(model, 'f32'), robot,
+                                        task),
+          'model_tf32': lambda: ModelEnv(AtPrecision(model, 'tf32'), robot,
+                                         task),
+          'model_bf16': lambda: ModelEnv(AtPrecision(model, 'bf16'), robot,
+                                         task),
           'zero': lambda: ZeroCostEnv(real)}
 
 
@@ -263,7 +323,11 @@ def bench_speed(args, save=lambda rows: None) -> list[dict[str, Any]]:
             file=sys.stderr, flush=True)
     for a, b in (('model', 'real'), ('model', 'zero'), ('real', 'zero'),
                  ('model_flax', 'zero'), ('model', 'model_flax'),
-                 ('model_nonet', 'zero'), ('model', 'model_nonet')):
+                 ('model_nonet', 'zero'), ('model', 'model_nonet'),
+                 ('model_gemm', 'zero'), ('model', 'model_gemm'),
+                 ('model_f32', 'zero'), ('model_tf32', 'zero'),
+                 ('model_bf16', 'zero'), ('model_f32', 'model'),
+                 ('model_tf32', 'model'), ('model_bf16', 'model')):
       if a in row and b in row:
         row[f'{a}_over_{b}'] = row[a]['sps_train'] / row[b]['sps_train']
     rows.append(row)

@@ -31,7 +31,7 @@ def _load(name: str):
 @pytest.fixture(scope='module')
 def mods():
   return {n: _load(n) for n in ('data_efficiency', 'ppo_speed', 'summarize',
-                                'model_step')}
+                                'model_step', 'fit_step')}
 
 
 @pytest.fixture(scope='module')
@@ -111,11 +111,21 @@ def test_model_nonet_env_is_the_model_env_without_the_network(mods):
 
 def test_model_step_tiny(mods, tmp_path):
   out = tmp_path / 'step.json'
-  result = mods['model_step'].main(['--tiny', '--robot', 'hopper',
-                                    '--out', str(out)])
+  hlo = tmp_path / 'hlo'
+  # In PPO's training wrappers (the auto-reset's selects count), with the
+  # step loops' HLO written out.
+  result = mods['model_step'].main(['--tiny', '--robot', 'hopper', '--wrap',
+                                    '--hlo-dir', str(hlo), '--out', str(out)])
   assert json.loads(out.read_text()) == json.loads(json.dumps(result))
   (row,) = result['rows']
-  assert row['batch'] == 4 and result['hidden'] == 32
+  assert row['batch'] == 4 and result['hidden'] == 32 and result['wrapped']
+  assert set(row) >= {'model', 'model_flax', 'model_gemm', 'model_nonet',
+                      'model_f32', 'model_bf16', 'zero'}
+  assert 'model_tf32' not in row  # a CPU has no TF32 products
+  for name in ('model', 'model_flax', 'model_gemm', 'model_nonet', 'zero'):
+    text = (hlo / f'hopper_{name}_B4.hlo.txt').read_text()
+    assert text.startswith('HloModule')
+    assert mods['model_step'].launches(text) == row[name]['launches']
   for name in ('model', 'model_flax', 'model_nonet', 'zero'):
     t = row[name]
     assert _finite(t['us_per_step'], t['sps'], t['compile_s'])
@@ -129,25 +139,46 @@ def test_model_step_tiny(mods, tmp_path):
                  row['model_nonet_extra_us'])
 
 
+def test_fit_step_tiny(mods, tmp_path):
+  out = tmp_path / 'fit_step.json'
+  result = mods['fit_step'].main(['--tiny', '--robot', 'hopper', '--out',
+                                  str(out)])
+  assert json.loads(out.read_text()) == json.loads(json.dumps(result))
+  assert result['batch'] == 4 and result['seq_len'] == 5
+  assert list(result['cells']) == ['fused', 'fused_gemm', 'flax']
+  for t in result['cells'].values():
+    assert _finite(t['ms'], t['compile_s']) and t['ms'] > 0
+  assert result['cells']['fused']['over_first'] == 1.0
+  with pytest.raises(SystemExit):
+    mods['fit_step'].parse(['--cells', 'fused,lstm'])
+
+
 def test_model_flax_env_is_the_same_env(mods):
   import jax
   import jax.numpy as jnp
   envs = mods['model_step'].make_envs('hopper', 'walk', 32, 0)
-  fused, flax_env = envs['model'], envs['model_flax']
+  fused = envs['model']
   assert fused.self_model.config.net.gru == 'fused'
-  assert flax_env.self_model.config.net.gru == 'flax'
+  assert envs['model_flax'].self_model.config.net.gru == 'flax'
+  assert envs['model_gemm'].self_model.config.net.gru == 'fused_gemm'
+  # The same function whatever the cell or (on a CPU, which computes every
+  # preset in float32 or closer) the dot preset.
+  others = ('model_flax', 'model_gemm', 'model_f32', 'model_bf16')
 
   @jax.jit
   def three_steps(rng):  # one program per env (op by op it is ~10x slower)
-    s1 = s2 = start = fused.reset(rng)
+    start = fused.reset(rng)
+    s = {name: start for name in ('model',) + others}
     for t in range(3):
       a = jnp.sin(jnp.arange(fused.action_size) + t)
-      s1, s2 = fused.step(s1, a), flax_env.step(s2, a)
-    return start.obs, s1.obs, s2.obs
+      s = {name: envs[name].step(s[name], a) for name in s}
+    return start.obs, {name: st.obs for name, st in s.items()}
 
-  start, obs1, obs2 = three_steps(jax.random.PRNGKey(0))
-  np.testing.assert_allclose(obs1, obs2, rtol=1e-5, atol=1e-5)
-  assert float(jnp.abs(obs1 - start).max()) > 1e-3
+  start, obs = three_steps(jax.random.PRNGKey(0))
+  for name in others:
+    np.testing.assert_allclose(obs[name], obs['model'], rtol=1e-5, atol=1e-5,
+                               err_msg=name)
+  assert float(jnp.abs(obs['model'] - start).max()) > 1e-3
 
 
 def test_train_policy_on_real_mjx_env_same_settings(mods):

@@ -7,7 +7,9 @@
 # a long timed stretch: STEPS=50000000 REAL_STEPS=6000000). ENVS picks the
 # envs (ppo_speed.py's --envs; ENVS=model,model_flax,zero: the fused GRU
 # against flax's beside the ceiling, no MJX; ENVS=model,model_nonet,zero:
-# the model env without its network, to split its cost).
+# the model env without its network, to split its cost;
+# ENVS=model,model_gemm,zero: the action's projection elementwise (the
+# default) against a GEMM).
 source "$(dirname "$0")/common.sh"
 ROBOTS=${ROBOTS:-hopper ant humanoid}
 NUM_ENVS=${NUM_ENVS:-4096}
@@ -23,21 +25,22 @@ for r in $ROBOTS; do
 done
 python3 - "$O" <<'PY' | tee $O/table.md
 import glob, json, os, sys
-print('| robot | envs | real steps/s | model steps/s | model (flax GRU) steps/s | model (no net) steps/s | zero steps/s | model/zero | flax/zero | no net/zero | model/real | compile s real/model/flax/no net/zero |')
-print('|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|')
+# One line per env of each run: its training steps/s and its ratio to the
+# zero-cost ceiling (and to MJX) of the same process.
+ENVS = ('real', 'model', 'model_flax', 'model_gemm', 'model_nonet', 'model_f32',
+        'model_tf32', 'model_bf16', 'zero')
+print('| robot | envs | env | steps/s | / zero | / real | compile s |')
+print('|---|---:|---|---:|---:|---:|---:|')
 for f in sorted(glob.glob(os.path.join(sys.argv[1], 'ppo_speed_*.json'))):
   res = json.load(open(f))
   for row in res.get('rows', []):
-    g = lambda e, k: row[e][k] if e in row else float('nan')
-    r = lambda k: row.get(k, float('nan'))
-    print(f"| {res['robot']} | {row['num_envs']:,} | {g('real', 'sps_train'):,.0f} | "
-          f"{g('model', 'sps_train'):,.0f} | {g('model_flax', 'sps_train'):,.0f} | "
-          f"{g('model_nonet', 'sps_train'):,.0f} | "
-          f"{g('zero', 'sps_train'):,.0f} | {r('model_over_zero'):.3f} | "
-          f"{r('model_flax_over_zero'):.3f} | {r('model_nonet_over_zero'):.3f} | "
-          f"{r('model_over_real'):.2f} | "
-          f"{g('real', 'compile_s'):.0f}/{g('model', 'compile_s'):.0f}/"
-          f"{g('model_flax', 'compile_s'):.0f}/{g('model_nonet', 'compile_s'):.0f}/"
-          f"{g('zero', 'compile_s'):.0f} |")
+    for e in ENVS:
+      if e not in row:
+        continue
+      ratio = lambda b: (f"{row[e]['sps_train'] / row[b]['sps_train']:.3f}"
+                         if b in row and b != e else '')
+      print(f"| {res['robot']} | {row['num_envs']:,} | {e} | "
+            f"{row[e]['sps_train']:,.0f} | {ratio('zero')} | {ratio('real')} | "
+            f"{row[e]['compile_s']:.0f} |")
 PY
 finish

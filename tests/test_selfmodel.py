@@ -152,12 +152,22 @@ def test_fused_gru_is_flax_gru():
   ew = GRUCell(features=16, elementwise_inputs=3)
   got_ew, _ = ew.apply(params, h, x)
   np.testing.assert_allclose(got_ew, want, rtol=1e-5, atol=1e-6)
-  # Its gradient too (a custom VJP of two GEMMs), w.r.t. params and input.
+  # Its derivatives too (a custom JVP: the product's own), w.r.t. params
+  # and input, in reverse mode and in forward mode; the gradient's
+  # projection terms are GEMMs, not one reduction per input.
   loss = lambda cell: lambda p, i: jnp.sum(jnp.sin(cell.apply(p, h, i)[0]))
-  for a, b in zip(jax.grad(loss(ew), (0, 1))(params, x),
-                  jax.grad(loss(GRUCell(features=16)), (0, 1))(params, x)):
-    jax.tree.map(lambda u, v: np.testing.assert_allclose(
-        u, v, rtol=1e-5, atol=1e-5), a, b)
+  gemm = GRUCell(features=16)
+  for how in (jax.grad, jax.jacfwd):
+    for a, b in zip(how(loss(ew), (0, 1))(params, x),
+                    how(loss(gemm), (0, 1))(params, x)):
+      jax.tree.map(lambda u, v: np.testing.assert_allclose(
+          u, v, rtol=1e-5, atol=1e-5), a, b)
+  from zsl_jax.selfmodel.networks import small_input_projection
+  w = jax.random.normal(jax.random.PRNGKey(5), (3, 8))
+  grad_text = str(jax.make_jaxpr(jax.grad(
+      lambda x_, w_: jnp.sum(small_input_projection(x_, w_) ** 2),
+      (0, 1)))(x, w))
+  assert grad_text.count('dot_general[') == 2
   dots = lambda cell, p, inputs: str(jax.make_jaxpr(
       lambda c, i: cell.apply(p, c, i))(h, inputs)).count('dot_general[')
   assert dots(ew, params, x) == 1

@@ -37,14 +37,16 @@ class _Affine(nn.Module):
     return kernel, bias
 
 
-@jax.custom_vjp
+@jax.custom_jvp
 def small_input_projection(x: jax.Array, w: jax.Array) -> jax.Array:
   """``x @ w`` as I multiply-adds of broadcasts (x: [..., I], w: [I, F]).
 
   Elementwise work, which XLA fuses into the consumer's kernel: no GEMM and
-  no [..., F] result written to memory and read back. The gradient is two
-  GEMMs, as the product's own: unrolled, its I reductions over the batch
-  made a fit's step on a GPU 15 % slower for ant's 8 actions (session 52).
+  no [..., F] result written to memory and read back. Its derivative is the
+  product's own, ``dx @ w + x @ dw`` (a custom JVP, so forward mode works
+  too), whose transpose makes a gradient of two GEMMs: differentiated as
+  written, its I reductions over the batch made a fit's step on a GPU 15 %
+  slower for ant's 8 actions (session 52).
   """
   out = x[..., 0:1] * w[0]
   for k in range(1, x.shape[-1]):
@@ -52,18 +54,11 @@ def small_input_projection(x: jax.Array, w: jax.Array) -> jax.Array:
   return out
 
 
-def _projection_fwd(x, w):
-  return small_input_projection(x, w), (x, w)
-
-
-def _projection_bwd(residuals, g):
-  x, w = residuals
-  flat_x = x.reshape(-1, x.shape[-1])
-  flat_g = g.reshape(-1, g.shape[-1])
-  return g @ w.T, flat_x.T @ flat_g
-
-
-small_input_projection.defvjp(_projection_fwd, _projection_bwd)
+@small_input_projection.defjvp
+def _projection_jvp(primals, tangents):
+  x, w = primals
+  dx, dw = tangents
+  return small_input_projection(x, w), dx @ w + x @ dw
 
 
 class GRUCell(nn.Module):

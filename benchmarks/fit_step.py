@@ -86,10 +86,7 @@ def parse(argv=None) -> argparse.Namespace:
                  help='CPU smoke sizes (hidden 16, batch 4, 5 steps)')
   p.add_argument('--out', default=None, help='JSON output file')
   args = p.parse_args(argv)
-  unknown = set(args.cells.split(',')) - set(GRU_CELLS)
-  if unknown:
-    p.error(f'unknown --cells {sorted(unknown)}; choose from '
-            f'{tuple(GRU_CELLS)}')
+  ppo_speed.check_env_names(p, args.cells, GRU_CELLS, flag='--cells')
   if args.tiny:
     from zsl_jax.data_cli import fill_defaults
     fill_defaults(p, args, dict(hidden=16, batch=4, seq_len=5, repeats=1))

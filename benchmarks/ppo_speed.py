@@ -229,12 +229,12 @@ ENV_NAMES = ('real', 'model', 'model_flax', 'model_gemm', 'model_nonet',
 
 
 def check_env_names(parser: argparse.ArgumentParser, envs: str,
-                    allowed: Sequence[str]) -> None:
-  """Exits through ``parser`` if the comma list ``envs`` names an env
-  outside ``allowed``."""
+                    allowed: Sequence[str], flag: str = '--envs') -> None:
+  """Exits through ``parser`` if the comma list ``envs`` (the value of
+  ``flag``) names anything outside ``allowed``."""
   unknown = set(envs.split(',')) - set(allowed)
   if unknown:
-    parser.error(f'unknown --envs {sorted(unknown)}; choose from '
+    parser.error(f'unknown {flag} {sorted(unknown)}; choose from '
                  f'{tuple(allowed)}')
 
 

@@ -11,6 +11,8 @@ fixed random linear policy of the observation (so nothing folds away), for
   (``ppo_speed.NoNetModel``): the env's own per-step work alone;
 * ``model_gemm``: ``model`` with the action's projection a GEMM
   (``GRU_CELLS['fused_gemm']``, the cell before session 52);
+* ``model_pallas``: ``model`` with its GRU step one Pallas kernel
+  (``GRU_CELLS['pallas']``; a GPU only: elsewhere Pallas interprets it);
 * ``model_f32``, ``model_tf32``, ``model_bf16``: ``model`` with the
   self-model's products at those dot presets (``ppo_speed.AtPrecision``;
   TF32 on a GPU only, so a CPU's default list leaves it out);
@@ -66,9 +68,11 @@ _HEADER = re.compile(r'^(?:ENTRY\s+)?(%[\w.\-]+)\s.*\{\s*$')
 
 
 def runnable_envs() -> tuple[str, ...]:
-  """The ``ENVS`` this backend steps (XLA's CPU has no TF32 products)."""
+  """The ``ENVS`` this backend steps, or times: XLA's CPU has no TF32
+  products, and off a GPU a Pallas kernel runs in the interpreter."""
   cpu = jax.default_backend() == 'cpu'
-  return tuple(n for n in ENVS if not (cpu and n == 'model_tf32'))
+  return tuple(n for n in ENVS
+               if not (cpu and n in ('model_tf32', 'model_pallas')))
 
 
 def make_envs(robot: str, task: str, hidden: int, seed: int,

@@ -21,6 +21,9 @@ For one robot and task, the same brax PPO settings train in
   session 52), where the default projects an action of up to 8 features
   elementwise: no GEMM of K = A and no [B, 3H] projection written to
   memory and read back each step;
+* ``model_pallas``: the model env with its GRU step one Pallas kernel
+  (``GRU_CELLS['pallas']``, ``gru_step.gru_kernel``; a GPU's: elsewhere
+  Pallas interprets it), slower than the default on an H100 (session 53);
 * ``model_f32``, ``model_tf32``, ``model_bf16``: ``model`` with the
   self-model's products at the float32, TensorFloat-32 or bfloat16 dot
   preset (``AtPrecision``; TF32 needs a GPU): whether JAX's default is
@@ -224,8 +227,8 @@ class NoNetModel:
     return dict(h, state=nxt), nxt
 
 
-ENV_NAMES = ('real', 'model', 'model_flax', 'model_gemm', 'model_nonet',
-             'model_f32', 'model_tf32', 'model_bf16', 'zero')
+ENV_NAMES = ('real', 'model', 'model_flax', 'model_gemm', 'model_pallas',
+             'model_nonet', 'model_f32', 'model_tf32', 'model_bf16', 'zero')
 
 
 def check_env_names(parser: argparse.ArgumentParser, envs: str,
@@ -241,7 +244,8 @@ def check_env_names(parser: argparse.ArgumentParser, envs: str,
 def env_variants(model, robot: str, task: str, real) -> dict[str, Any]:
   """The envs ``--envs`` names, each built when called: ``real`` (the MJX
   env ``real``), ``model``, ``model_flax`` (``model`` with flax's GRU
-  cell), ``model_gemm`` (every input projection a GEMM),
+  cell), ``model_gemm`` (every input projection a GEMM), ``model_pallas``
+  (the GRU step as one Pallas kernel, ``GRU_CELLS['pallas']``),
   ``model_nonet`` (the model env without the network), ``model_f32``,
   ``model_tf32``, ``model_bf16`` (its products at those presets) and
   ``zero``."""
@@ -252,6 +256,8 @@ def env_variants(model, robot: str, task: str, real) -> dict[str, Any]:
           'model_nonet': lambda: ModelEnv(NoNetModel(model), robot, task),
           'model_gemm': lambda: ModelEnv(with_gru_cell(model, 'fused_gemm'),
                                          robot, task),
+          'model_pallas': lambda: ModelEnv(with_gru_cell(model, 'pallas'),
+                                           robot, task),
           'model_f32': lambda: ModelEnv(AtPrecision(model, 'f32'), robot,
                                         task),
           'model_tf32': lambda: ModelEnv(AtPrecision(model, 'tf32'), robot,
@@ -325,6 +331,7 @@ def bench_speed(args, save=lambda rows: None) -> list[dict[str, Any]]:
                  ('model_flax', 'zero'), ('model', 'model_flax'),
                  ('model_nonet', 'zero'), ('model', 'model_nonet'),
                  ('model_gemm', 'zero'), ('model', 'model_gemm'),
+                 ('model_pallas', 'zero'), ('model_pallas', 'model'),
                  ('model_f32', 'zero'), ('model_tf32', 'zero'),
                  ('model_bf16', 'zero'), ('model_f32', 'model'),
                  ('model_tf32', 'model'), ('model_bf16', 'model')):

@@ -31,7 +31,7 @@ def _load(name: str):
 @pytest.fixture(scope='module')
 def mods():
   return {n: _load(n) for n in ('data_efficiency', 'ppo_speed', 'summarize',
-                                'model_step', 'fit_step')}
+                                'model_step', 'fit_step', 'gru_step')}
 
 
 @pytest.fixture(scope='module')
@@ -122,6 +122,7 @@ def test_model_step_tiny(mods, tmp_path):
   assert set(row) >= {'model', 'model_flax', 'model_gemm', 'model_nonet',
                       'model_f32', 'model_bf16', 'zero'}
   assert 'model_tf32' not in row  # a CPU has no TF32 products
+  assert 'model_pallas' not in row  # nor a Pallas kernel to time
   for name in ('model', 'model_flax', 'model_gemm', 'model_nonet', 'zero'):
     text = (hlo / f'hopper_{name}_B4.hlo.txt').read_text()
     assert text.startswith('HloModule')
@@ -137,6 +138,26 @@ def test_model_step_tiny(mods, tmp_path):
       row['model']['launches']
   assert _finite(row['model_extra_us'], row['model_flax_extra_us'],
                  row['model_nonet_extra_us'])
+
+
+def test_gru_step_tiny(mods, tmp_path):
+  out = tmp_path / 'gru_step.json'
+  result = mods['gru_step'].main(['--tiny', '--out', str(out)])
+  assert json.loads(out.read_text()) == json.loads(json.dumps(result))
+  assert result['interpret'] and result['hidden'] == 64
+  assert [(r['inputs'], r['batch']) for r in result['rows']] == [(3, 32),
+                                                                 (17, 32)]
+  for row in result['rows']:
+    assert row['best'] in ('16x32x16:w4:s2', '32x32x32:w4:s2')
+    for name in ('16x32x16:w4:s2', '32x32x32:w4:s2'):
+      t = row[name]
+      assert _finite(t['us_per_step'], t['xla_over_kernel'])
+      assert t['max_abs_diff_1_step'] < 1e-5  # the same step
+  cfg = mods['gru_step'].parse_config('128x64x32:w8')
+  assert (cfg.block_rows, cfg.block_cols, cfg.block_k, cfg.num_warps,
+          cfg.num_stages) == (128, 64, 32, 8, 2)
+  with pytest.raises(SystemExit):
+    mods['gru_step'].parse(['--configs', '64x64'])
 
 
 def test_fit_step_tiny(mods, tmp_path):

@@ -597,3 +597,62 @@ def test_fit_monitors_only_the_named_columns(split, tmp_path):
   assert not np.isclose(want, vm['seq'])
   np.testing.assert_allclose(hist['val_seq'][hist['best_epoch']], vm['seq'],
                              rtol=1e-5)
+
+
+def test_gru_kernel_matches_the_equations():
+  """The Pallas kernel (in the interpreter here) computes the XLA step, for
+  an elementwise-projected and a GEMM-projected input, under vmap over
+  rows (folded into one launch), over members and nested, with the XLA
+  step's derivatives; and the 'pallas' cell is the 'fused' one."""
+  from zsl_jax.selfmodel import gru_step as gs
+  from zsl_jax.selfmodel.networks import GRU_CELLS
+  hidden = 64
+  cfg = gs.KernelConfig(block_rows=16, block_cols=32, block_k=16)
+  step = lambda h, x, w: gs.gru_kernel(h, x, w, elementwise_inputs=8,
+                                       config=cfg, interpret=True)
+  ref = lambda h, x, w: gs.gru_equations(h, x, w, elementwise_inputs=8)
+
+  def weights(key, n_in, lead=()):
+    shapes = [(n_in, hidden)] * 3 + [(hidden,)] * 3 + [(hidden, hidden)] * 3
+    ks = jax.random.split(key, gs.N_WEIGHTS)
+    return tuple(0.3 * jax.random.normal(k, (*lead, *s))
+                 for k, s in zip(ks, shapes + [(hidden,)]))
+
+  close = lambda a, b: np.testing.assert_allclose(a, b, rtol=1e-5, atol=1e-5)
+  for n_in in (3, 17):  # projected by multiply-adds; by a product
+    w = weights(jax.random.PRNGKey(n_in), n_in)
+    h = jax.random.normal(jax.random.PRNGKey(1), (5, 7, hidden))
+    x = jax.random.normal(jax.random.PRNGKey(2), (5, 7, n_in))
+    want = ref(h, x, w)
+    assert float(jnp.abs(want - h).max()) > 0.1
+    close(step(h, x, w), want)
+    rows = jax.vmap(lambda a, b: step(a, b, w))
+    flat_h, flat_x = h.reshape(35, hidden), x.reshape(35, n_in)
+    close(rows(flat_h, flat_x), want.reshape(35, hidden))
+    text = str(jax.make_jaxpr(rows)(flat_h, flat_x))
+    assert text.count('pallas_call') == 1
+    assert 'grid=(1, 3, 2)' in text  # 35 rows padded to 3 blocks, not 35
+    wm = weights(jax.random.PRNGKey(9), n_in, (4,))
+    hm = jax.random.normal(jax.random.PRNGKey(3), (6, 4, hidden))
+    xm = jax.random.normal(jax.random.PRNGKey(4), (6, n_in))
+    members = lambda f: jax.vmap(lambda hh, xx: jax.vmap(
+        lambda ww, h1: f(h1, xx, ww))(wm, hh))
+    close(jax.jit(members(step))(hm, xm), members(ref)(hm, xm))
+    loss = lambda f: lambda h_, x_, w_: jnp.sum(jnp.sin(f(h_, x_, w_)))
+    for a, b in zip(jax.grad(loss(step), (0, 1, 2))(h, x, w),
+                    jax.grad(loss(ref), (0, 1, 2))(h, x, w)):
+      jax.tree.map(close, a, b)
+    close(jax.jacfwd(lambda x_: step(h[0, 0], x_, w))(x[0, 0]),
+          jax.jacfwd(lambda x_: ref(h[0, 0], x_, w))(x[0, 0]))
+  with pytest.raises(ValueError, match='weight shapes'):
+    step(h, x[..., :3], w)
+  with pytest.raises(ValueError, match='power of 2'):
+    gs.KernelConfig(block_rows=48)
+  assert not gs.kernel_tiles(48) and gs.kernel_tiles(256)
+  # The cell: same params, same step as 'fused' (H = 64 tiles by default).
+  h = jax.random.normal(jax.random.PRNGKey(5), (6, hidden))
+  x = jax.random.normal(jax.random.PRNGKey(6), (6, 3))
+  fused = GRU_CELLS['fused'](features=hidden)
+  params = fused.init(jax.random.PRNGKey(0), h, x)
+  close(GRU_CELLS['pallas'](features=hidden).apply(params, h, x)[0],
+        fused.apply(params, h, x)[0])

@@ -9,7 +9,8 @@
 # against flax's beside the ceiling, no MJX; ENVS=model,model_nonet,zero:
 # the model env without its network, to split its cost;
 # ENVS=model,model_gemm,zero: the action's projection elementwise (the
-# default) against a GEMM).
+# default) against a GEMM; ENVS=model,model_pallas,zero: the GRU step as one
+# Pallas kernel).
 source "$(dirname "$0")/common.sh"
 ROBOTS=${ROBOTS:-hopper ant humanoid}
 NUM_ENVS=${NUM_ENVS:-4096}
@@ -23,12 +24,12 @@ for r in $ROBOTS; do
     --out $f.json > $f.log 2>&1
   echo "[$r] rc $? at $(elapsed) s"
 done
-python3 - "$O" <<'PY' | tee $O/table.md
+python3 - "$O" "$R" <<'PY' | tee $O/table.md
 import glob, json, os, sys
 # One line per env of each run: its training steps/s and its ratio to the
 # zero-cost ceiling (and to MJX) of the same process.
-ENVS = ('real', 'model', 'model_flax', 'model_gemm', 'model_nonet', 'model_f32',
-        'model_tf32', 'model_bf16', 'zero')
+sys.path.insert(0, os.path.join(sys.argv[2], 'benchmarks'))
+from ppo_speed import ENV_NAMES as ENVS
 print('| robot | envs | env | steps/s | / zero | / real | compile s |')
 print('|---|---:|---|---:|---:|---:|---:|')
 for f in sorted(glob.glob(os.path.join(sys.argv[1], 'ppo_speed_*.json'))):

@@ -15,6 +15,10 @@ import flax.linen as nn
 import jax
 import jax.numpy as jnp
 
+from zsl_jax.selfmodel import gru_step
+# Re-exported: the cell's elementwise projection lived here before.
+from zsl_jax.selfmodel.gru_step import small_input_projection  # noqa: F401
+
 GATES = ('r', 'z', 'n')
 
 
@@ -37,30 +41,6 @@ class _Affine(nn.Module):
     return kernel, bias
 
 
-@jax.custom_jvp
-def small_input_projection(x: jax.Array, w: jax.Array) -> jax.Array:
-  """``x @ w`` as I multiply-adds of broadcasts (x: [..., I], w: [I, F]).
-
-  Elementwise work, which XLA fuses into the consumer's kernel: no GEMM and
-  no [..., F] result written to memory and read back. Its derivative is the
-  product's own, ``dx @ w + x @ dw`` (a custom JVP, so forward mode works
-  too), whose transpose makes a gradient of two GEMMs: differentiated as
-  written, its I reductions over the batch made a fit's step on a GPU 15 %
-  slower for ant's 8 actions (session 52).
-  """
-  out = x[..., 0:1] * w[0]
-  for k in range(1, x.shape[-1]):
-    out = out + x[..., k:k + 1] * w[k]
-  return out
-
-
-@small_input_projection.defjvp
-def _projection_jvp(primals, tangents):
-  x, w = primals
-  dx, dw = tangents
-  return small_input_projection(x, w), dx @ w + x @ dw
-
-
 class GRUCell(nn.Module):
   """flax's ``nn.GRUCell`` with its six gate matmuls done as two.
 
@@ -81,20 +61,30 @@ class GRUCell(nn.Module):
 
   With ``elementwise_inputs`` = N > 0, inputs of at most N features (an
   action: 3 for hopper, 8 for ant) are projected by
-  :func:`small_input_projection` instead of a GEMM: elementwise work that
+  :func:`gru_step.small_input_projection` instead of a GEMM: elementwise work that
   XLA fuses into the gates' own kernel, so the [..., 3H] input projection
   is never written to memory and read back (at 16,384 envs on a GPU, a GEMM
   with K = 3 and a 48 MB result every step). The same function and
   gradient up to float rounding.
 
+  With ``kernel='pallas'`` the step is one Pallas kernel
+  (:func:`gru_step.gru_kernel`): the gates applied to the recurrent
+  product's tiles in registers, so its [..., 3H] result never goes to
+  memory; the same function and derivative to float rounding. Widths the
+  kernel does not tile fall back to the XLA path. On one H100 it was
+  slower than XLA's step (1.3-1.4x the cell's time; session 53), so no
+  default uses it.
+
   Attributes:
     features: H.
     elementwise_inputs: the largest input size projected elementwise; 0:
       always a GEMM.
+    kernel: 'xla' or 'pallas'.
   """
 
   features: int
   elementwise_inputs: int = 0
+  kernel: str = 'xla'
 
   @nn.compact
   def __call__(self, carry: jax.Array, inputs: jax.Array
@@ -108,20 +98,15 @@ class GRUCell(nn.Module):
     w_h, b_h = zip(*(_Affine(self.features, g == 'n',
                              nn.initializers.orthogonal(),
                              name=f'h{g}')(self.features) for g in GATES))
-    w_in = jnp.concatenate(w_i, axis=1)  # [I, 3H]
-    if n_in <= self.elementwise_inputs:
-      gi = small_input_projection(inputs, w_in)
+    if self.kernel not in ('xla', 'pallas'):
+      raise ValueError(f"kernel must be 'xla' or 'pallas', got {self.kernel!r}")
+    weights = (*w_i, *b_i, *w_h, b_h[2])
+    if self.kernel == 'pallas' and gru_step.kernel_tiles(self.features):
+      new_h = gru_step.gru_kernel(h, inputs, weights,
+                                  elementwise_inputs=self.elementwise_inputs)
     else:
-      gi = inputs @ w_in
-    gi = jnp.split(gi, 3, axis=-1)
-    gh = jnp.split(h @ jnp.concatenate(w_h, axis=1), 3, axis=-1)
-    # Biases per gate, in flax's order of additions, not concatenated: a
-    # concatenation with the absent hr / hz biases is a pad that XLA does
-    # not constant-fold, one more launch a step.
-    r = nn.sigmoid((gi[0] + b_i[0]) + gh[0])
-    z = nn.sigmoid((gi[1] + b_i[1]) + gh[1])
-    n = jnp.tanh((gi[2] + b_i[2]) + r * (gh[2] + b_h[2]))
-    new_h = (1.0 - z) * n + z * h
+      new_h = gru_step.gru_equations(
+          h, inputs, weights, elementwise_inputs=self.elementwise_inputs)
     return new_h, new_h
 
 
@@ -161,10 +146,14 @@ ELEMENTWISE_INPUTS = 8
 
 # 'fused': the fused cell, small inputs projected elementwise; 'fused_gemm':
 # the same with every input a GEMM (the cell before session 52); 'flax':
-# flax's own cell. One function and one parameter tree.
+# flax's own cell; 'pallas': 'fused' as one Pallas kernel a step (for a
+# GPU; Pallas' interpreter elsewhere; slower than 'fused' on an H100,
+# session 53). One function and one parameter tree.
 GRU_CELLS = {
     'fused': functools.partial(GRUCell, elementwise_inputs=ELEMENTWISE_INPUTS),
-    'fused_gemm': GRUCell, 'flax': nn.GRUCell}
+    'fused_gemm': GRUCell, 'flax': nn.GRUCell,
+    'pallas': functools.partial(GRUCell, elementwise_inputs=ELEMENTWISE_INPUTS,
+                                kernel='pallas')}
 
 
 class SelfModelNet(nn.Module):
@@ -176,9 +165,10 @@ class SelfModelNet(nn.Module):
     state_size: D.
     gru: 'fused' (:class:`GRUCell` with inputs of up to
       ``ELEMENTWISE_INPUTS`` features projected elementwise), 'fused_gemm'
-      (every input a GEMM) or 'flax' (``nn.GRUCell``): the same function
-      and parameters, computed with one or two matmuls (the predictor's
-      action; the corrector's state), two, or six.
+      (every input a GEMM), 'flax' (``nn.GRUCell``) or 'pallas' ('fused'
+      as one Pallas kernel): the same function and parameters, computed
+      with one or two matmuls (the predictor's action; the corrector's
+      state), two, six, or one kernel.
     prior_scale: beta of a randomized prior function (Osband et al., 2018):
       a second decoder, kept at its random init, whose output times beta is
       added to the trained decoder's. 0 (default): no prior, and no

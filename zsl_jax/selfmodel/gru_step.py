@@ -47,8 +47,9 @@ import math
 import jax
 import jax.numpy as jnp
 
-# Weights of one cell, per gate (r, z, n): w_i [I, H] x3, b_i [H] x3,
-# w_h [H, H] x3, b_hn [H]; the parameter tree of GRUCell / nn.GRUCell.
+# Weights of one cell, in this order: w_ir, w_iz, w_in [I, H]; b_ir, b_iz,
+# b_in [H]; w_hr, w_hz, w_hn [H, H]; b_hn [H] (GRUCell's / nn.GRUCell's
+# parameters: the recurrent r and z products have no bias).
 N_WEIGHTS = 10
 
 
@@ -108,12 +109,12 @@ def _projection_jvp(primals, tangents):
   return small_input_projection(x, w), dx @ w + x @ dw
 
 
-
 def gru_equations(h, x, weights, *, elementwise_inputs: int = 0):
   """The GRU step in XLA ops (``nn.GRUCell``'s equations and order of additions).
 
   Args:
-    h: [..., H]; x: [..., I]; weights: the N_WEIGHTS arrays (module doc).
+    h: [..., H]; x: [..., I]; weights: the N_WEIGHTS arrays, in the order
+      of :func:`gru_kernel`'s.
     elementwise_inputs: inputs of at most this many features are projected
       by :func:`small_input_projection`, larger ones by a GEMM.
 

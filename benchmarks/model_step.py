@@ -68,11 +68,9 @@ _HEADER = re.compile(r'^(?:ENTRY\s+)?(%[\w.\-]+)\s.*\{\s*$')
 
 
 def runnable_envs() -> tuple[str, ...]:
-  """The ``ENVS`` this backend steps, or times: XLA's CPU has no TF32
-  products, and off a GPU a Pallas kernel runs in the interpreter."""
-  cpu = jax.default_backend() == 'cpu'
-  return tuple(n for n in ENVS
-               if not (cpu and n in ('model_tf32', 'model_pallas')))
+  """The ``ENVS`` this backend steps, or times (``ppo_speed.GPU_ONLY_ENVS``
+  need a GPU)."""
+  return ppo_speed.runnable_envs(ENVS)
 
 
 def make_envs(robot: str, task: str, hidden: int, seed: int,
@@ -176,6 +174,7 @@ def parse(argv=None) -> argparse.Namespace:
   if args.envs is None:
     args.envs = ','.join(runnable_envs())
   ppo_speed.check_env_names(p, args.envs, ENVS)
+  ppo_speed.check_runnable(p, args.envs)
   if args.tiny:
     from zsl_jax.data_cli import fill_defaults
     fill_defaults(p, args, dict(hidden=32, batch_sizes='4', steps=5,

@@ -231,6 +231,27 @@ ENV_NAMES = ('real', 'model', 'model_flax', 'model_gemm', 'model_pallas',
              'model_nonet', 'model_f32', 'model_tf32', 'model_bf16', 'zero')
 
 
+# Envs this package times on a GPU only: XLA's CPU has no TF32 products
+# (an XLA error), and off a GPU a Pallas kernel runs in its interpreter.
+GPU_ONLY_ENVS = ('model_tf32', 'model_pallas')
+
+
+def runnable_envs(names: Sequence[str] = ENV_NAMES) -> tuple[str, ...]:
+  """The ``names`` that this backend steps, or times."""
+  cpu = jax.default_backend() == 'cpu'
+  return tuple(n for n in names if not (cpu and n in GPU_ONLY_ENVS))
+
+
+def check_runnable(parser: argparse.ArgumentParser, envs: str) -> None:
+  """Exits through ``parser`` if the comma list ``envs`` names an env that
+  this backend cannot time (``GPU_ONLY_ENVS`` off a GPU)."""
+  gpu_only = [e for e in envs.split(',') if e in GPU_ONLY_ENVS
+              and e not in runnable_envs()]
+  if gpu_only:
+    parser.error(f'--envs {gpu_only} need a GPU (this backend: '
+                 f'{jax.default_backend()})')
+
+
 def check_env_names(parser: argparse.ArgumentParser, envs: str,
                     allowed: Sequence[str], flag: str = '--envs') -> None:
   """Exits through ``parser`` if the comma list ``envs`` (the value of
@@ -418,6 +439,7 @@ def parse(argv=None) -> argparse.Namespace:
   args = p.parse_args(argv)
   if not args.pipeline:
     check_env_names(p, args.envs, ENV_NAMES)
+    check_runnable(p, args.envs)
   if args.tiny:
     from zsl_jax.data_cli import fill_defaults
     defaults = fill_defaults(p, args, TINY)

@@ -123,6 +123,10 @@ def test_model_step_tiny(mods, tmp_path):
                       'model_f32', 'model_bf16', 'zero'}
   assert 'model_tf32' not in row  # a CPU has no TF32 products
   assert 'model_pallas' not in row  # nor a Pallas kernel to time
+  for gpu_only in ('model_tf32', 'model_pallas'):  # refused, not an XLA error
+    for mod in ('model_step', 'ppo_speed'):
+      with pytest.raises(SystemExit):
+        mods[mod].parse(['--envs', f'model,{gpu_only}'])
   for name in ('model', 'model_flax', 'model_gemm', 'model_nonet', 'zero'):
     text = (hlo / f'hopper_{name}_B4.hlo.txt').read_text()
     assert text.startswith('HloModule')

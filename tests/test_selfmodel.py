@@ -644,6 +644,8 @@ def test_gru_kernel_matches_the_equations():
       jax.tree.map(close, a, b)
     close(jax.jacfwd(lambda x_: step(h[0, 0], x_, w))(x[0, 0]),
           jax.jacfwd(lambda x_: ref(h[0, 0], x_, w))(x[0, 0]))
+  # Leading dims broadcast as in the equations (one h, several inputs).
+  close(step(h[0, 0], x[0], w), ref(h[0, 0], x[0], w))
   with pytest.raises(ValueError, match='weight shapes'):
     step(h, x[..., :3], w)
   with pytest.raises(ValueError, match='power of 2'):

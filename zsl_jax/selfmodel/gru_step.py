@@ -263,7 +263,8 @@ def _step(elementwise_inputs: int, config: KernelConfig, interpret: bool):
 
   @jax.custom_jvp
   def step(h, x, *weights):
-    lead = h.shape[:-1]
+    lead = jnp.broadcast_shapes(h.shape[:-1], x.shape[:-1])
+    h = jnp.broadcast_to(h, (*lead, h.shape[-1]))
     x = jnp.broadcast_to(x, (*lead, x.shape[-1]))
     rows = math.prod(lead)
     out = core(h.reshape(1, rows, h.shape[-1]), x.reshape(1, rows, -1),
@@ -289,7 +290,8 @@ def gru_kernel(h: jax.Array, x: jax.Array, weights, *,
   Args:
     h: [..., H] hidden state (H a multiple of ``config.block_cols`` and
       ``config.block_k``; see :func:`kernel_tiles`).
-    x: [..., I] input (its leading dims broadcast against h's).
+    x: [..., I] input (leading dims broadcast against h's, as in the
+      equations).
     weights: the N_WEIGHTS arrays, in order w_ir, w_iz, w_in ([I, H]),
       b_ir, b_iz, b_in ([H]), w_hr, w_hz, w_hn ([H, H]), b_hn ([H]).
     elementwise_inputs: as the cell's.

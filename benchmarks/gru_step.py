@@ -117,7 +117,8 @@ def bench(args) -> dict[str, Any]:
         one = jax.jit(fn)(h0, x0)
         row[name] = {**{k: v for k, v in t.items() if k != 'h'},
                      'max_abs_diff_1_step': float(jnp.abs(one - one_ref).max()),
-                     'max_abs_diff_scan': float(jnp.abs(t['h'] - ref['h']).max()),
+                     'max_abs_diff_scan': float(
+                         jnp.abs(t['h'] - ref['h']).max()),
                      'xla_over_kernel': ref['us_per_step'] / t['us_per_step']}
         print(f'I={n_in} B={b} {name}: {t["us_per_step"]:.1f} us/step '
               f'(xla {ref["us_per_step"]:.1f}), diff '
@@ -135,7 +136,8 @@ def bench(args) -> dict[str, Any]:
 
 def table(result: dict[str, Any]) -> str:
   lines = ['| I | batch | xla us | best kernel | its us | xla / kernel | '
-           'diff 1 step | diff scan |', '|---|---:|---:|---|---:|---:|---:|---:|']
+           'diff 1 step | diff scan |',
+           '|---|---:|---:|---|---:|---:|---:|---:|']
   for row in result['rows']:
     best = row.get('best')
     k = row.get(best, {}) if best else {}

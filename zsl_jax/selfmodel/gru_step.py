@@ -81,7 +81,7 @@ class KernelConfig:
 
 
 def kernel_tiles(hidden: int, config: KernelConfig = KernelConfig()) -> bool:
-  """Whether the kernel tiles a width-``hidden`` cell (else use the XLA cell)."""
+  """Whether the kernel tiles a width-``hidden`` cell (else: the XLA step)."""
   return (hidden % config.block_cols == 0 and hidden % config.block_k == 0)
 
 
@@ -110,7 +110,7 @@ def _projection_jvp(primals, tangents):
 
 
 def gru_equations(h, x, weights, *, elementwise_inputs: int = 0):
-  """The GRU step in XLA ops (``nn.GRUCell``'s equations and order of additions).
+  """The GRU step in XLA ops (``nn.GRUCell``'s equations, order of additions).
 
   Args:
     h: [..., H]; x: [..., I]; weights: the N_WEIGHTS arrays, in the order
@@ -199,10 +199,11 @@ def _launch(h, x, weights, *, elementwise_inputs, config, interpret):
   w_i = [jnp.pad(w, ((0, 0), (0, n_pad - n_in), (0, 0))) for w in weights[0:3]]
   b = [w[:, None, :] for w in (*weights[3:6], weights[9])]  # [M, 1, H]
   w_h = list(weights[6:9])
-  row = lambda mi, i, j: (mi, i, 0)
-  col = lambda mi, i, j: (mi, 0, j)
+  row = lambda mi, i, j: (mi, i, 0)  # a row block, all its columns
+  col = lambda mi, i, j: (mi, 0, j)  # all rows of a column block
+  tile = lambda mi, i, j: (mi, i, j)
   spec = lambda shape, index: pl.BlockSpec((None, *shape), index)
-  in_specs = ([spec((bm, hidden), row), spec((bm, bn), lambda mi, i, j: (mi, i, j)),
+  in_specs = ([spec((bm, hidden), row), spec((bm, bn), tile),
                spec((bm, n_pad), row)]
               + [spec((n_pad, bn), col)] * 3 + [spec((1, bn), col)] * 3
               + [spec((hidden, bn), col)] * 3 + [spec((1, bn), col)])
@@ -214,7 +215,7 @@ def _launch(h, x, weights, *, elementwise_inputs, config, interpret):
       out_shape=jax.ShapeDtypeStruct((m, rows_pad, hidden), h.dtype),
       grid=(m, rows_pad // bm, hidden // bn),
       in_specs=in_specs,
-      out_specs=spec((bm, bn), lambda mi, i, j: (mi, i, j)),
+      out_specs=spec((bm, bn), tile),
       compiler_params=plgpu.CompilerParams(num_warps=config.num_warps,
                                            num_stages=config.num_stages),
       interpret=interpret,
@@ -282,9 +283,9 @@ def _step(elementwise_inputs: int, config: KernelConfig, interpret: bool):
 
 
 def gru_kernel(h: jax.Array, x: jax.Array, weights, *,
-             elementwise_inputs: int = 0,
-             config: KernelConfig = KernelConfig(),
-             interpret: bool | None = None) -> jax.Array:
+               elementwise_inputs: int = 0,
+               config: KernelConfig = KernelConfig(),
+               interpret: bool | None = None) -> jax.Array:
   """The new hidden state of a GRU cell, by the Pallas kernel.
 
   Args:

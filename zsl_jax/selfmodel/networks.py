@@ -61,10 +61,10 @@ class GRUCell(nn.Module):
 
   With ``elementwise_inputs`` = N > 0, inputs of at most N features (an
   action: 3 for hopper, 8 for ant) are projected by
-  :func:`gru_step.small_input_projection` instead of a GEMM: elementwise work that
-  XLA fuses into the gates' own kernel, so the [..., 3H] input projection
-  is never written to memory and read back (at 16,384 envs on a GPU, a GEMM
-  with K = 3 and a 48 MB result every step). The same function and
+  :func:`gru_step.small_input_projection` instead of a GEMM: elementwise
+  work that XLA fuses into the gates' own kernel, so the [..., 3H] input
+  projection is never written to memory and read back (at 16,384 envs on a
+  GPU, a GEMM with K = 3 and a 48 MB result every step). The same function and
   gradient up to float rounding.
 
   With ``kernel='pallas'`` the step is one Pallas kernel

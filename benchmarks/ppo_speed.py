@@ -245,8 +245,7 @@ def runnable_envs(names: Sequence[str] = ENV_NAMES) -> tuple[str, ...]:
 def check_runnable(parser: argparse.ArgumentParser, envs: str) -> None:
   """Exits through ``parser`` if the comma list ``envs`` names an env that
   this backend cannot time (``GPU_ONLY_ENVS`` off a GPU)."""
-  gpu_only = [e for e in envs.split(',') if e in GPU_ONLY_ENVS
-              and e not in runnable_envs()]
+  gpu_only = [e for e in envs.split(',') if e not in runnable_envs()]
   if gpu_only:
     parser.error(f'--envs {gpu_only} need a GPU (this backend: '
                  f'{jax.default_backend()})')

@@ -64,8 +64,8 @@ class GRUCell(nn.Module):
   :func:`gru_step.small_input_projection` instead of a GEMM: elementwise
   work that XLA fuses into the gates' own kernel, so the [..., 3H] input
   projection is never written to memory and read back (at 16,384 envs on a
-  GPU, a GEMM with K = 3 and a 48 MB result every step). The same function and
-  gradient up to float rounding.
+  GPU, a GEMM with K = 3 and a 48 MB result every step). The same function
+  and gradient up to float rounding.
 
   With ``kernel='pallas'`` the step is one Pallas kernel
   (:func:`gru_step.gru_kernel`): the gates applied to the recurrent

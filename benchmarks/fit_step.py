@@ -19,7 +19,6 @@ import argparse
 import dataclasses
 import os
 import sys
-import time
 from typing import Any
 
 import jax
@@ -31,6 +30,7 @@ from zsl_jax.jsonio import write_json
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import ppo_speed  # noqa: E402  (its stand-in model and cell configs)
+import timing  # noqa: E402
 
 
 def random_batch(config, batch: int, seq_len: int, seed: int
@@ -57,16 +57,10 @@ def time_cell(model, cell: str, batch: dict[str, jax.Array], repeats: int
     return losses.selfmodel_loss(params, batch, config=config,
                                  normalizer=model.normalizer)[0]
 
-  t0 = time.perf_counter()
-  grad = jax.jit(jax.grad(loss)).lower(model.params).compile()
-  compile_s = time.perf_counter() - t0
-  jax.block_until_ready(grad(model.params))  # warm-up
-  times = []
-  for _ in range(repeats):
-    t0 = time.perf_counter()
-    jax.block_until_ready(grad(model.params))
-    times.append(time.perf_counter() - t0)
-  return {'ms': 1e3 * min(times), 'compile_s': compile_s, 'times_s': times}
+  _, _, t = timing.time_compiled(jax.grad(loss), model.params,
+                                 repeats=repeats)
+  return {'ms': 1e3 * t['best_s'], 'compile_s': t['compile_s'],
+          'times_s': t['times_s']}
 
 
 def parse(argv=None) -> argparse.Namespace:

@@ -23,7 +23,6 @@ import argparse
 import os
 import re
 import sys
-import time
 from typing import Any
 
 import jax
@@ -32,6 +31,9 @@ import jax.numpy as jnp
 from zsl_jax.jsonio import write_json
 from zsl_jax.selfmodel import gru_step
 from zsl_jax.selfmodel.networks import ELEMENTWISE_INPUTS
+
+sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
+import timing  # noqa: E402  (the step benchmarks' timing loop)
 
 DEFAULT_CONFIGS = ('128x64x32:w8:s2', '64x64x32:w4:s2', '32x64x32:w4:s2',
                    '128x64x32:w4:s2', '64x128x32:w4:s2', '64x128x32:w8:s2',
@@ -69,17 +71,9 @@ def time_step(step_fn, h0: jax.Array, n_in: int, steps: int, repeats: int
       return step_fn(h, jnp.tanh(h[:, :n_in])), ()
     return jax.lax.scan(body, h, (), length=steps)[0]
 
-  t0 = time.perf_counter()
-  compiled = jax.jit(run).lower(h0).compile()
-  compile_s = time.perf_counter() - t0
-  h = jax.block_until_ready(compiled(h0))  # warm-up
-  times = []
-  for _ in range(repeats):
-    t0 = time.perf_counter()
-    jax.block_until_ready(compiled(h0))
-    times.append(time.perf_counter() - t0)
-  return {'us_per_step': 1e6 * min(times) / steps, 'compile_s': compile_s,
-          'times_s': times, 'h': h}
+  _, h, t = timing.time_compiled(run, h0, repeats=repeats)
+  return {'us_per_step': 1e6 * t['best_s'] / steps,
+          'compile_s': t['compile_s'], 'times_s': t['times_s'], 'h': h}
 
 
 def bench(args) -> dict[str, Any]:

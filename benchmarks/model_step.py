@@ -43,7 +43,6 @@ import argparse
 import os
 import re
 import sys
-import time
 from typing import Any, Sequence
 
 import jax
@@ -54,6 +53,7 @@ from zsl_jax.jsonio import write_json
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 import ppo_speed  # noqa: E402  (its stand-in model and zero-cost env)
+import timing  # noqa: E402
 
 ENVS = tuple(n for n in ppo_speed.ENV_NAMES if n != 'real')  # no MJX here
 # One launch each on a GPU: fusions (Triton GEMMs are fusions too), custom
@@ -128,23 +128,15 @@ def time_env(env, batch: int, steps: int, repeats: int, seed: int,
     state, _ = jax.lax.scan(body, state, (), length=steps)
     return state
 
-  t0 = time.perf_counter()
-  compiled = jax.jit(run).lower(state).compile()
-  compile_s = time.perf_counter() - t0
+  compiled, _, t = timing.time_compiled(run, state, repeats=repeats)
   hlo = compiled.as_text()
   if hlo_path:
     with open(hlo_path, 'w') as f:
       f.write(hlo)
-  jax.block_until_ready(compiled(state))  # warm-up
-  times = []
-  for _ in range(repeats):
-    t0 = time.perf_counter()
-    jax.block_until_ready(compiled(state))
-    times.append(time.perf_counter() - t0)
-  best = min(times)
+  best = t['best_s']
   return {'us_per_step': 1e6 * best / steps, 'sps': batch * steps / best,
-          'compile_s': compile_s, 'launches': launches(hlo),
-          'times_s': times}
+          'compile_s': t['compile_s'], 'launches': launches(hlo),
+          'times_s': t['times_s']}
 
 
 def parse(argv=None) -> argparse.Namespace:

@@ -33,9 +33,22 @@ file written without it gets only the short run added when its command runs
 again.
 ``benchmarks/summarize.py`` turns both kinds of file into the paper's table.
 
+**Variants** of the model-trained run (issue 7's options, measured the
+paper's way): ``--members K`` fits an ensemble, ModelEnv's options
+(``--disagreement-penalty``, ``--dataset-starts``, ``--member``, ...: the
+flags of ``zsl train``) shape PPO in the model, ``--ppo KEY=VALUE``
+overrides its settings (``episode_length=20``: short model episodes). The
+MJX evaluation keeps the robot's episode length, the baseline's, so the
+factor compares like with like. A variant's file name and table row carry
+its label (``--label``, by default built from the options set:
+``..._s0_k5_penalty10_starts1_ep20.json``); the paper's method has none.
+
   python benchmarks/data_efficiency.py --robot hopper --tuples 1000 --seed 0
   python benchmarks/data_efficiency.py --robot hopper --baseline --seed 0
   python benchmarks/data_efficiency.py --tiny --out-dir /tmp/de   # CPU smoke
+  python benchmarks/data_efficiency.py --robot halfcheetah --tuples 100000 \
+      --members 5 --disagreement-penalty 10 --dataset-starts 1.0 \
+      --ppo episode_length=20 --fit-epochs 12   # the MOPO-style setting
 """
 
 from __future__ import annotations
@@ -45,11 +58,13 @@ import dataclasses
 import json
 import math
 import os
+import re
 import sys
 import time
 from typing import Any, Callable
 
 import jax
+import numpy as np
 
 import zsl_jax  # noqa: F401  (installs the brax compat shim)
 from zsl_jax.data import where_run
@@ -67,6 +82,54 @@ BASELINE_PPO = dict(num_envs=16, batch_size=16, unroll_length=16,
 # so keep the env counts and episode lengths equal to its TINY.
 TINY = dict(tuples=2_000, rows=20, episodes=4, episode_length=20,
             real_steps=480, hidden=32, seq_len=10, num_evals=3)
+
+
+# Short names of the options in a variant's default label.
+_LABEL_NAMES = {'member': 'member-', 'disagreement_penalty': 'penalty',
+                'penalty_floor': 'floor', 'disagreement_threshold': 'threshold',
+                'halt_penalty': 'halt', 'dataset_starts': 'starts',
+                'fall_margin': 'margin', 'episode_length': 'ep'}
+
+
+@dataclasses.dataclass(frozen=True)
+class Variant:
+  """What a model-trained run changes from the paper's method.
+
+  Attributes:
+    members: K self-models fitted together (1: one model, the paper's).
+    env_options: ModelEnv's keyword options, as (name, value) pairs.
+    ppo_overrides: ``KEY=VALUE`` changes to the PPO in the model.
+    label: its name in file names and the table ('' for the paper's).
+  """
+  members: int = 1
+  env_options: tuple[tuple[str, Any], ...] = ()
+  ppo_overrides: tuple[str, ...] = ()
+  label: str = ''
+
+  def to_json(self) -> dict[str, Any]:
+    return {'members': self.members, 'model_env_options':
+            dict(self.env_options), 'ppo_overrides': list(self.ppo_overrides),
+            'variant': self.label}
+
+
+def variant_label(members: int, env_options: dict[str, Any],
+                  ppo_overrides: list[str]) -> str:
+  """A file-name-safe label of what is set: ``k5_penalty10_starts1_ep20``.
+
+  Empty for the paper's method (one model, no options, no overrides).
+  """
+  def text(v):
+    if isinstance(v, (tuple, list)):
+      return '-'.join(text(x) for x in v)
+    return format(v, 'g') if isinstance(v, float) else str(v)
+  parts = [f'k{members}'] if members > 1 else []
+  parts += [f'{_LABEL_NAMES.get(k, k)}{text(v)}'
+            for k, v in env_options.items()]
+  for item in ppo_overrides:
+    key, _, value = item.partition('=')
+    parts.append(f'{_LABEL_NAMES.get(key.strip(), key.strip())}'
+                 f'{value.strip()}')
+  return re.sub(r'[^A-Za-z0-9._-]+', '-', '_'.join(parts))
 
 
 def tiny_fit_config(seed: int):
@@ -111,21 +174,23 @@ def fit_progress(epoch: int, metrics: dict[str, Any]) -> None:
 
 
 def fit_model(robot: str, tuples: int, seed: int, tiny: bool,
-              fit_epochs: int | None = None, work_dir: str | None = None
-              ) -> tuple[Any, dict[str, Any]]:
-  """Collects random data and fits a self-model.
+              fit_epochs: int | None = None, work_dir: str | None = None,
+              members: int = 1) -> tuple[Any, dict[str, Any], Any]:
+  """Collects random data and fits a self-model (or an ensemble).
 
   ``fit_epochs`` caps the fit's epochs (``FitConfig.max_epochs``, 200 by
   default with early stopping): ``zsl run``'s ``--fit-epochs``.
   ``work_dir`` keeps the dataset (``data.npz``) and the fit's checkpoints
   (``selfmodel/``): the same call again reloads the data and resumes the
   fit where it stopped (a CPU fit of GRU-256 takes an hour or more).
+  ``members`` > 1 fits that many together (``fit_ensemble``).
 
   Returns:
-    (the SelfModel, a JSON record: tuple counts, seconds, fit summary).
+    (the SelfModel or EnsembleModel, a JSON record: tuple counts, seconds,
+    fit summary, the training split: the dataset starts' states).
   """
   from zsl_jax import data as data_lib
-  from zsl_jax.selfmodel import FitConfig, SelfModelConfig, fit
+  from zsl_jax.selfmodel import FitConfig, SelfModelConfig, fit, fit_ensemble
   if tiny:
     train_rows, val_rows = TINY['rows'] - 1, 1
     steps = tuples // TINY['rows']
@@ -158,29 +223,47 @@ def fit_model(robot: str, tuples: int, seed: int, tiny: bool,
   fit_cfg = dataclasses.replace(
       fit_cfg, seq_len=pick_seq_len(train, val, fit_cfg.seq_len))
   t0 = time.perf_counter()
-  model, hist = fit(train, val, model_cfg, fit_cfg, out_dir=work_dir and
-                    os.path.join(work_dir, 'selfmodel'),
-                    progress_fn=fit_progress)
+  ckpt = work_dir and os.path.join(work_dir, 'selfmodel')
+  if members > 1:
+    model, hist = fit_ensemble(train, val, model_cfg, fit_cfg,
+                               num_members=members, out_dir=ckpt,
+                               progress_fn=fit_progress)
+  else:
+    model, hist = fit(train, val, model_cfg, fit_cfg, out_dir=ckpt,
+                      progress_fn=fit_progress)
   # A resumed fit's seconds are this process's part only.
   fit_s = time.perf_counter() - t0
+  # An ensemble's best epoch and validation loss are per member: the
+  # record keeps the lists and their mean.
+  best_val = np.asarray(hist['best_val'], float)
   record = {
       'train_tuples': int(train.num_tuples), 'val_tuples': int(val.num_tuples),
       # Every real tuple the method consumed: the factor's denominator.
       'real_tuples': int(ds.num_tuples), 'episodes': int(ds.num_episodes),
       'rows': int(ds.num_envs), 'steps_per_row': int(ds.steps_per_env),
       'collect_s': collect_s, 'fit_s': fit_s,
-      'fit_epochs': len(hist['seconds']), 'best_epoch': hist['best_epoch'],
-      'best_val': finite(hist['best_val']), 'stop_reason': hist['stop_reason'],
-      'fit_resumed_from': hist.get('resumed_from'),
+      'fit_epochs': len(hist['seconds']),
+      'best_epoch': np.asarray(hist['best_epoch']).tolist(),
+      'best_val': finite(best_val.mean()), 'stop_reason': hist['stop_reason'],
+      'fit_resumed_from': hist.get('resumed_from'), 'members': int(members),
       'model_config': model.config.to_dict(), 'fit_config': fit_cfg.to_dict()}
-  return model, record
+  if members > 1:
+    record['best_val_members'] = [finite(v) for v in best_val]
+  return model, record, train
 
 
-def model_ppo_config(robot: str, seed: int, tiny: bool):
+def model_ppo_config(robot: str, seed: int, tiny: bool,
+                     overrides: tuple[str, ...] | list[str] = ()):
+  """PPO in the model: ``ppo_config(robot)`` (or the tiny preset), with a
+  variant's ``KEY=VALUE`` overrides."""
   from zsl_jax.policy import config as cfg
   if tiny:
-    return cfg.tiny(seed=seed, num_evals=TINY['num_evals'])
-  return cfg.ppo_config(robot, seed=seed)
+    c = cfg.tiny(seed=seed, num_evals=TINY['num_evals'])
+  else:
+    c = cfg.ppo_config(robot, seed=seed)
+  c = c.replace(**cfg.parse_overrides(list(overrides)))
+  c.validate()
+  return c
 
 
 def baseline_ppo_config(robot: str, seed: int, tiny: bool,
@@ -255,31 +338,42 @@ def ppo_progress(where: str) -> Callable[[int, dict[str, Any]], None]:
 def run_model_config(robot: str, task: str, tuples: int, seed: int,
                      tiny: bool = False, episodes: int | None = None,
                      fit_epochs: int | None = None,
-                     work_dir: str | None = None) -> dict[str, Any]:
+                     work_dir: str | None = None,
+                     variant: Variant = Variant()) -> dict[str, Any]:
   """collect -> fit -> PPO in the model -> MJX return; a JSON record.
 
   ``work_dir``: see :func:`fit_model` (a cut-off run resumes its fit).
+  ``variant``: the ensemble, ModelEnv options and PPO overrides to use.
   """
   from zsl_jax.policy.evaluate import evaluate, json_summary
   from zsl_jax.policy.model_env import ModelEnv
   from zsl_jax.policy.train import train_policy
-  model, rec = fit_model(robot, tuples, seed, tiny, fit_epochs, work_dir)
-  ppo = model_ppo_config(robot, seed, tiny)
-  env = ModelEnv(model, robot, task)
+  model, rec, train = fit_model(robot, tuples, seed, tiny, fit_epochs,
+                                work_dir, members=variant.members)
+  ppo = model_ppo_config(robot, seed, tiny, variant.ppo_overrides)
+  options = dict(variant.env_options)
+  env = ModelEnv(model, robot, task, dataset=train, **options)
   t0 = time.perf_counter()
   artifact, hist = train_policy(env, ppo,
                                 progress_fn=ppo_progress('in the model'))
   ppo_s = time.perf_counter() - t0
   episodes = episodes or (TINY['episodes'] if tiny else ppo.num_eval_envs)
-  length = TINY['episode_length'] if tiny else ppo.episode_length
+  # The baseline's episodes (the robot's PPO length), whatever length the
+  # variant trained in the model with: the factor compares returns.
+  length = (TINY['episode_length'] if tiny else
+            model_ppo_config(robot, seed, tiny).episode_length)
   t0 = time.perf_counter()
-  res = json_summary(evaluate(artifact, robot, task, episodes=episodes,
-                              seed=seed, episode_length=length,
-                              self_model=model))
+  # The model's forecast with the member choice PPO trained under (the
+  # penalty and halts shape the training, not the prediction).
+  res = json_summary(evaluate(
+      artifact, robot, task, episodes=episodes, seed=seed,
+      episode_length=length, self_model=model, model_env_options={
+          k: v for k, v in options.items() if k == 'member'}))
   eval_s = time.perf_counter() - t0
   rec.update(
       kind='model', robot=robot, task=task, tuples=int(tuples),
       seed=int(seed), tiny=bool(tiny), ppo_s=ppo_s, eval_s=eval_s,
+      **variant.to_json(),
       model_steps=int(hist[-1]['step']) if hist else 0,
       mjx_return=res['policy']['return_mean'],
       mjx_return_std=res['policy']['return_std'],
@@ -352,12 +446,54 @@ def add_early_curve(result: dict[str, Any], early_steps: int
 
 
 def out_path(out_dir: str, kind: str, robot: str, task: str, seed: int,
-             tuples: int | None = None) -> str:
+             tuples: int | None = None, variant: str = '') -> str:
   if kind == 'baseline':
     name = f'baseline_{robot}_{task}_s{seed}.json'
   else:
-    name = f'model_{robot}_{task}_n{tuples}_s{seed}.json'
+    name = (f'model_{robot}_{task}_n{tuples}_s{seed}'
+            f'{"_" + variant if variant else ""}.json')
   return os.path.join(out_dir, name)
+
+
+def add_variant_args(p: argparse.ArgumentParser) -> None:
+  """The flags of a model-trained run's :class:`Variant`."""
+  from zsl_jax.policy.cli import add_model_env_args
+  g = p.add_argument_group('variants of the model-trained run (issue 7)')
+  g.add_argument('--members', type=int, default=1,
+                 help='fit K self-models together (an ensemble); the '
+                 'options that read their disagreement need K >= 2')
+  g.add_argument('--ppo', action='append', default=[], metavar='KEY=VALUE',
+                 help='override a PPOConfig field of the PPO in the model '
+                 '(e.g. episode_length=20); repeatable')
+  g.add_argument('--label', default=None,
+                 help='the variant\'s name in its file name and the table '
+                 '(default: built from the options set)')
+  add_model_env_args(p)
+
+
+def variant_of(p: argparse.ArgumentParser, args) -> Variant:
+  """The :class:`Variant` the flags of ``add_variant_args`` set; a parser
+  error for a combination that cannot run."""
+  from zsl_jax.policy import config as cfg
+  from zsl_jax.policy.cli import check_ensemble_options, model_env_options
+  options = model_env_options(args)
+  try:
+    if args.members < 1:
+      raise ValueError('--members must be at least 1')
+    check_ensemble_options(options, args.members)
+    cfg.parse_overrides(args.ppo)
+  except ValueError as e:
+    p.error(str(e))
+  label = args.label if args.label is not None else variant_label(
+      args.members, options, args.ppo)
+  if label and not re.fullmatch(r'[A-Za-z0-9._-]+', label):
+    p.error(f'--label {label!r}: letters, digits, ".", "_" and "-" only')
+  v = Variant(members=args.members, env_options=tuple(options.items()),
+              ppo_overrides=tuple(args.ppo), label=label)
+  if not label and v != Variant():
+    # Its file would be the paper's method's, and a sweep would skip it.
+    p.error('--label "": a variant needs a name')
+  return v
 
 
 def parse(argv=None) -> argparse.Namespace:
@@ -390,7 +526,12 @@ def parse(argv=None) -> argparse.Namespace:
                  'once the result is written)')
   p.add_argument('--force', action='store_true', help='redo an existing file')
   p.add_argument('--tiny', action='store_true', help='CPU smoke sizes')
+  add_variant_args(p)
   args = p.parse_args(argv)
+  args.variant = variant_of(p, args)
+  if args.baseline and args.variant != Variant():
+    p.error('the variant flags (--members, ModelEnv\'s options, --ppo, '
+            '--label) are for model-trained runs, not --baseline')
   if args.early_steps is None:
     args.early_steps = 0 if args.tiny else EARLY_STEPS
   if args.tuples is None:
@@ -416,7 +557,7 @@ def main(argv=None) -> dict[str, Any]:
   use_compilation_cache()
   kind = 'baseline' if args.baseline else 'model'
   path = out_path(args.out_dir, kind, args.robot, args.task, args.seed,
-                  args.tuples)
+                  args.tuples, args.variant.label)
   if os.path.exists(path) and not args.force:
     with open(path) as f:
       result = json.load(f)
@@ -452,7 +593,7 @@ def main(argv=None) -> dict[str, Any]:
         args.out_dir, 'work', os.path.basename(path)[:-len('.json')])
     result = run_model_config(args.robot, args.task, args.tuples, args.seed,
                               args.tiny, args.episodes, args.fit_epochs,
-                              work_dir=work)
+                              work_dir=work, variant=args.variant)
   result.update(total_s=time.perf_counter() - t0, **where_run(),
                 versions=data_lib.versions())
   write_json(path, result)

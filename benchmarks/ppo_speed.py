@@ -47,7 +47,9 @@ Each PPO training step collects ``--rounds`` unrolls from every env
 pipeline (collect + fit + PPO in the model, as ``data_efficiency.py``) and
 real-env PPO with the same PPO settings, stopped at the first evaluation
 whose MJX return reaches the model-trained policy's; both report the real
-steps they used.
+steps they used. The model pipeline takes ``data_efficiency.py``'s variant
+flags (an ensemble, ModelEnv's options, ``--ppo`` overrides of the PPO in
+the model); real PPO keeps the robot's settings.
 
   python benchmarks/ppo_speed.py --robot hopper --num-envs 256,1024,4096,16384
   python benchmarks/ppo_speed.py --robot ant --num-envs 4096 --steps 50000000 \
@@ -59,6 +61,9 @@ steps they used.
   python benchmarks/ppo_speed.py --robot hopper --num-envs 16384 --steps 100000000 \
       --envs model,model_gemm,zero   # the GRU's input projection
   python benchmarks/ppo_speed.py --robot hopper --pipeline --tuples 100000
+  python benchmarks/ppo_speed.py --robot halfcheetah --pipeline --members 5 \
+      --disagreement-penalty 10 --dataset-starts 1.0 --ppo episode_length=20 \
+      --fit-epochs 12   # the pipeline in the MOPO-style setting (issue 7)
   python benchmarks/ppo_speed.py --tiny                       # CPU smoke
 """
 
@@ -364,41 +369,41 @@ def bench_speed(args, save=lambda rows: None) -> list[dict[str, Any]]:
 
 def bench_pipeline(args) -> dict[str, Any]:
   from zsl_jax import envs
-  from zsl_jax.policy.evaluate import evaluate, json_summary
-  from zsl_jax.policy.model_env import ModelEnv
-  from zsl_jax.policy.train import train_policy
-  t0 = time.perf_counter()
-  model, rec = de.fit_model(args.robot, args.tuples, args.seed, args.tiny)
-  ppo = de.model_ppo_config(args.robot, args.seed, args.tiny)
-  t1 = time.perf_counter()
-  artifact, hist = train_policy(ModelEnv(model, args.robot, args.task), ppo)
-  ppo_s = time.perf_counter() - t1
-  model_wall = time.perf_counter() - t0
-  # The real PPO's own evaluations (brax's, on MJX) judge it: the
-  # model-trained policy gets the same episodes and length here.
-  res = json_summary(evaluate(artifact, args.robot, args.task,
-                              episodes=ppo.num_eval_envs, seed=args.seed,
-                              episode_length=ppo.episode_length,
-                              random_floor=False))
-  target = res['policy']['return_mean']
-  real_cfg = ppo.replace(num_timesteps=args.max_real_steps or (
-      de.TINY['real_steps'] if args.tiny else 10 * ppo.num_timesteps),
+  # The model pipeline is data_efficiency.py's run (collect, fit, PPO in
+  # the model, the MJX check), with the variant's ensemble and options; its
+  # wall-clock is the three stages', not the check's.
+  rec = de.run_model_config(args.robot, args.task, args.tuples, args.seed,
+                            args.tiny, fit_epochs=args.fit_epochs,
+                            variant=args.variant)
+  target = rec['mjx_return']
+  # Real PPO: the robot's own settings (not the variant's overrides, e.g.
+  # short model episodes), evaluated by brax on the check's episode length.
+  base = de.model_ppo_config(args.robot, args.seed, args.tiny)
+  real_cfg = base.replace(num_timesteps=args.max_real_steps or (
+      de.TINY['real_steps'] if args.tiny else 10 * rec['model_steps']),
       num_evals=args.real_evals)
   rows, reached, real_wall = de.train_until(
       envs.make(args.robot, task=args.task), real_cfg, target)
+  fit = {k: v for k, v in rec.items() if k not in (
+      'model_curve', 'eval', 'ppo_config')}
   return {
       'model_pipeline': {
-          'real_steps': rec['real_tuples'], 'wall_s': model_wall,
+          'real_steps': rec['real_tuples'],
+          'wall_s': rec['collect_s'] + rec['fit_s'] + rec['ppo_s'],
           'collect_s': rec['collect_s'], 'fit_s': rec['fit_s'],
-          'ppo_s': ppo_s, 'model_steps': int(hist[-1]['step']),
-          'mjx_return': target, 'fit': rec},
+          'ppo_s': rec['ppo_s'], 'eval_s': rec['eval_s'],
+          'model_steps': rec['model_steps'], 'mjx_return': target,
+          'model_predicted_return': rec['model_predicted_return'],
+          'variant': args.variant.to_json(), 'fit': fit,
+          'model_curve': rec['model_curve']},
       'real_ppo': {
           'real_steps': int(rows[-1]['step']) if rows else 0,
           'wall_s': real_wall, 'reached': reached,
           'mjx_return': finite(rows[-1].get('eval/episode_reward'))
           if rows else None, 'curve': de.curve(rows),
-          'max_real_steps': real_cfg.num_timesteps},
-      'ppo_config': ppo.to_json()}
+          'max_real_steps': real_cfg.num_timesteps,
+          'ppo_config': real_cfg.to_json()},
+      'ppo_config': rec['ppo_config']}
 
 
 def parse(argv=None) -> argparse.Namespace:
@@ -433,10 +438,17 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--real-evals', type=int, default=21,
                  help='--pipeline: evaluations of the real PPO (its stop '
                  'points)')
+  p.add_argument('--fit-epochs', type=int, default=None,
+                 help='--pipeline: cap the fit at this many epochs (default '
+                 'early stopping)')
   p.add_argument('--tiny', action='store_true', help='CPU smoke sizes')
   p.add_argument('--out', default=None, help='JSON output file')
+  de.add_variant_args(p)  # the model pipeline's ensemble and options
   args = p.parse_args(argv)
+  args.variant = de.variant_of(p, args)
   if not args.pipeline:
+    if args.variant != de.Variant() or args.fit_epochs:
+      p.error('--fit-epochs and the variant flags are for --pipeline')
     check_env_names(p, args.envs, ENV_NAMES)
     check_runnable(p, args.envs)
   if args.tiny:

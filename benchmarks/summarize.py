@@ -14,7 +14,9 @@ return the baseline never reaches gets a lower bound (the baseline's last
 step), marked ``>``; one at or below the untrained policy's return gets the
 curve's first step (usually 0). The table gives mean and standard deviation
 over seeds beside the paper's factors, and a plot shows the baseline curves
-with the model-trained returns as horizontal lines.
+with the model-trained returns as horizontal lines. Runs of a variant
+(``data_efficiency.py --members 5 --disagreement-penalty 10 ...``) get rows
+of their own, under their label, beside the paper's method's.
 
   python benchmarks/summarize.py runs/data_efficiency --out table.md \\
       --plot data_efficiency.png
@@ -135,6 +137,7 @@ def factors(models: list[dict], baselines: list[dict]) -> list[dict]:
     bs = by_robot.get((m['robot'], m['task']))
     row = {k: m[k] for k in ('robot', 'task', 'tuples', 'seed', 'mjx_return',
                              'real_tuples')}
+    row['variant'] = m.get('variant') or ''  # '': the paper's method
     if not bs:
       row.update(factor=None, reached=None, baseline_steps=None)
     else:
@@ -159,38 +162,52 @@ def seeds(n: int) -> str:
   return f'{n} seed{"" if n == 1 else "s"}'
 
 
+def variant_name(variant: str) -> str:
+  return variant or 'self-model'
+
+
 def table(rows: list[dict]) -> tuple[str, list[dict]]:
-  """The markdown table (robot x size) and its cells."""
+  """The markdown table (robot x variant x size) and its cells.
+
+  The variant column appears once a variant's run is there; the paper's
+  method's rows come first, as "self-model".
+  """
   cells = defaultdict(list)
   for r in rows:
-    cells[(r['robot'], r['tuples'])].append(r)
+    cells[(r['robot'], r.get('variant', ''), r['tuples'])].append(r)
   robots = sorted({r['robot'] for r in rows},
                   key=lambda x: (list(PAPER).index(x) if x in PAPER else 99, x))
+  variants = sorted({r.get('variant', '') for r in rows})
+  named = variants != ['']
   sizes = sorted({r['tuples'] for r in rows} | set(SIZES))
-  lines = ['| robot | tuples | seeds | MJX return | factor | '
-           'paper |', '|---|---:|---:|---:|---:|---:|']
+  lines = ['| robot | ' + ('variant | ' if named else '') + 'tuples | seeds | '
+           'MJX return | factor | paper |',
+           '|---|' + ('---|' if named else '') + '---:|---:|---:|---:|---:|']
   out = []
-  for robot in robots:
-    for n in sizes:
-      rs = cells.get((robot, n))
-      paper = PAPER.get(robot, {}).get(n)
-      if not rs:
-        continue
-      f = [r['factor'] for r in rs if r['factor'] is not None]
-      ret = [r['mjx_return'] for r in rs]
-      bound = any(r['reached'] is False for r in rs)
-      cell = {'robot': robot, 'tuples': n, 'seeds': len(rs),
-              'return_mean': float(np.mean(ret)),
-              'factor_mean': float(np.mean(f)) if f else None,
-              'factor_std': float(np.std(f)) if f else None,
-              'lower_bound': bound, 'paper': paper}
-      out.append(cell)
-      fs = ('n/a (no baseline)' if not f else
-            f'{">" if bound else ""}{spread(f, ".3g")}')
-      warn = ' (<3 seeds)' if len(rs) < 3 else ''
-      lines.append(f'| {robot} | {n:,} | {len(rs)}{warn} | '
-                   f'{spread(ret, ".4g")} | {fs} | '
-                   f'{paper if paper is not None else "-"} |')
+  for robot, variant, n in ((r, v, n) for r in robots for v in variants
+                            for n in sizes):
+    rs = cells.get((robot, variant, n))
+    paper = PAPER.get(robot, {}).get(n)
+    if not rs:
+      continue
+    f = [r['factor'] for r in rs if r['factor'] is not None]
+    ret = [r['mjx_return'] for r in rs]
+    bound = any(r['reached'] is False for r in rs)
+    cell = {'robot': robot, 'variant': variant, 'tuples': n,
+            'seeds': len(rs),
+            'return_mean': float(np.mean(ret)),
+            'factor_mean': float(np.mean(f)) if f else None,
+            'factor_std': float(np.std(f)) if f else None,
+            'lower_bound': bound, 'paper': paper}
+    out.append(cell)
+    fs = ('n/a (no baseline)' if not f else
+          f'{">" if bound else ""}{spread(f, ".3g")}')
+    warn = ' (<3 seeds)' if len(rs) < 3 else ''
+    lines.append(f'| {robot} | '
+                 + (f'{variant_name(variant)} | ' if named else '')
+                 + f'{n:,} | {len(rs)}{warn} | '
+                 f'{spread(ret, ".4g")} | {fs} | '
+                 f'{paper if paper is not None else "-"} |')
   return '\n'.join(lines), out
 
 
@@ -209,12 +226,17 @@ def plot(models: list[dict], baselines: list[dict], path: str) -> str:
     if bs:
       s, r = mean_curve(bs)
       ax.plot(s, r, color='k', lw=2, label=f'real-env PPO ({seeds(len(bs))})')
-    for i, n in enumerate(sorted({m['tuples'] for m in models
-                                  if m['robot'] == robot})):
-      runs = [m for m in models if m['robot'] == robot and m['tuples'] == n]
+    groups = sorted({(m.get('variant') or '', m['tuples']) for m in models
+                     if m['robot'] == robot})
+    styles = {v: ls for v, ls in zip(sorted({v for v, _ in groups}),
+                                     ('--', ':', '-.', (0, (5, 1))) * 8)}
+    for i, (variant, n) in enumerate(groups):
+      runs = [m for m in models if m['robot'] == robot and m['tuples'] == n
+              and (m.get('variant') or '') == variant]
       ret = np.mean([m['mjx_return'] for m in runs])
-      ax.axhline(ret, color=f'C{i}', ls='--',
-                 label=f'self-model, {n:,} tuples ({seeds(len(runs))})')
+      ax.axhline(ret, color=f'C{i}', ls=styles[variant],
+                 label=f'{variant_name(variant)}, {n:,} tuples '
+                 f'({seeds(len(runs))})')
       # Where the self-model's own real data ends, on the same axis.
       ax.plot(np.mean([m['real_tuples'] for m in runs]), ret, 'o',
               color=f'C{i}')
@@ -252,9 +274,10 @@ def provenance(models: list[dict], baselines: list[dict]) -> str:
   runs = defaultdict(list)
   for m in models:
     runs[m['robot'], m['task'], m.get('device', '?')].append(
-        (m['tuples'], m['seed']))
+        (m.get('variant') or '', m['tuples'], m['seed']))
   for (robot, task, device), configs in sorted(runs.items()):
-    listed = ', '.join(f'{n:,} tuples seed {s}' for n, s in sorted(configs))
+    listed = ', '.join(f'{f"{v} " if v else ""}{n:,} tuples seed {s}'
+                       for v, n, s in sorted(configs))
     lines.append(f'- model-trained {robot}/{task} on {device}: {listed}')
   return '\n'.join(lines)
 

@@ -13,6 +13,7 @@ import json
 import math
 import os
 import pathlib
+import sys
 
 import numpy as np
 import pytest
@@ -24,6 +25,9 @@ def _load(name: str):
   spec = importlib.util.spec_from_file_location(f'bench_{name}',
                                                 BENCH / f'{name}.py')
   mod = importlib.util.module_from_spec(spec)
+  # Registered first, as an import would: a dataclass's string annotations
+  # are resolved through its module's entry in sys.modules.
+  sys.modules[spec.name] = mod
   spec.loader.exec_module(mod)
   return mod
 
@@ -253,10 +257,10 @@ def test_data_efficiency_fit_resumes(mods, tmp_path):
   # A cut-off model run: the same call reloads its data and resumes its fit.
   de = mods['data_efficiency']
   work = tmp_path / 'work'
-  _, first = de.fit_model('hopper', 2000, 0, True, fit_epochs=1,
+  _, first, _ = de.fit_model('hopper', 2000, 0, True, fit_epochs=1,
                           work_dir=str(work))
   assert (work / 'data.npz').exists() and first['fit_resumed_from'] is None
-  _, again = de.fit_model('hopper', 2000, 0, True, fit_epochs=2,
+  _, again, _ = de.fit_model('hopper', 2000, 0, True, fit_epochs=2,
                           work_dir=str(work))
   assert again['fit_resumed_from'] == 1 and again['fit_epochs'] == 2
   assert again['collect_s'] == first['collect_s']  # loaded, not collected
@@ -305,20 +309,72 @@ def test_data_efficiency_baseline(mods, out_dir, capsys, monkeypatch):
   assert written['early_ppo_config']['num_timesteps'] == 160
 
 
+def test_data_efficiency_variant(mods, out_dir):
+  # The MOPO-style setting, the paper's way: an ensemble, a penalty on its
+  # disagreement, starts from the dataset and short model episodes; the MJX
+  # check keeps the baseline's episode length.
+  de = mods['data_efficiency']
+  result = de.main(['--tiny', '--seed', '0', '--out-dir', str(out_dir),
+                    '--fit-epochs', '1', '--members', '2',
+                    '--disagreement-penalty', '1', '--dataset-starts', '1.0',
+                    '--ppo', 'episode_length=10'])
+  path = out_dir / 'model_hopper_walk_n2000_s0_k2_penalty1_starts1_ep10.json'
+  assert result['path'] == str(path)
+  w = json.loads(path.read_text())
+  assert w['variant'] == 'k2_penalty1_starts1_ep10' and w['members'] == 2
+  assert w['model_env_options'] == {'disagreement_penalty': 1.0,
+                                    'dataset_starts': 1.0}
+  assert w['ppo_overrides'] == ['episode_length=10']
+  assert w['ppo_config']['episode_length'] == 10
+  assert w['eval_episode_length'] == de.TINY['episode_length'] == 20
+  assert len(w['best_val_members']) == 2 and _finite(w['best_val'])
+  assert _finite(w['mjx_return'], w['model_predicted_return'])
+  # The paper's run of the same size and seed is another file.
+  assert path.name != 'model_hopper_walk_n2000_s0.json'
+
+
+def test_data_efficiency_variant_flags(mods):
+  de = mods['data_efficiency']
+  v = de.parse(['--members', '5', '--disagreement-penalty', '10',
+                '--dataset-starts', '1.0', '--ppo', 'episode_length=20',
+                '--tuples', '100000']).variant
+  assert v.label == 'k5_penalty10_starts1_ep20' and v.members == 5
+  assert de.parse([]).variant == de.Variant()  # the paper's method
+  assert de.parse(['--members', '3', '--label', 'mine']).variant.label == 'mine'
+  assert de.variant_label(1, {'member': 'step', 'fall_margin': (0.1, 0.3)},
+                          ['num_envs=64']) == 'member-step_margin0.1-0.3_num_envs64'
+  for bad in (['--disagreement-penalty', '1'],   # needs an ensemble
+              ['--members', '0'], ['--ppo', 'nope=1'],
+              ['--members', '2', '--label', 'a/b'],
+              ['--members', '2', '--label', ''],  # the paper's file name
+              ['--baseline', '--members', '2']):
+    with pytest.raises(SystemExit):
+      de.parse(bad)
+  with pytest.raises(SystemExit):  # a variant is for the pipeline only
+    mods['ppo_speed'].parse(['--tiny', '--members', '2'])
+  assert mods['ppo_speed'].parse(['--tiny', '--pipeline', '--members', '2']
+                                 ).variant.label == 'k2'
+
+
 def test_summarize_on_the_runs(mods, out_dir, tmp_path):
   # It reads what the data_efficiency tests above wrote (their runs are too
   # slow to repeat here); selected alone (-k) it has nothing to read.
-  if not list(out_dir.glob('*.json')):
+  if not (list(out_dir.glob('baseline_*.json')) and list(
+      out_dir.glob('model_*.json'))):
     pytest.skip('needs the data_efficiency tests of this module first')
   res = mods['summarize'].main([str(out_dir), '--plot',
                                 str(tmp_path / 'p.png'),
                                 '--out', str(tmp_path / 't.md')])
-  assert res['num_models'] == 1 and res['num_baselines'] == 1
-  (row,) = res['rows']
-  assert _finite(row['factor']) and row['factor'] >= 0
+  models = sorted(p.name for p in out_dir.glob('model_*.json'))
+  assert res['num_models'] == len(models) and res['num_baselines'] == 1
+  assert all(_finite(r['factor']) and r['factor'] >= 0 for r in res['rows'])
   assert (tmp_path / 'p.png').stat().st_size > 1000
   text = (tmp_path / 't.md').read_text()
-  assert '| hopper | 2,000 |' in text
+  if len(models) == 1:  # the variant's test did not run
+    assert '| hopper | 2,000 |' in text
+  else:  # a row per variant, the paper's method first
+    assert text.index('| hopper | self-model | 2,000 |') < text.index(
+        '| hopper | k2_penalty1_starts1_ep10 | 2,000 |')
   # Where each run of the baseline ran (the early one was added later).
   assert ('- baseline hopper/walk seed 0: long run on cpu, early run on cpu'
           in text)
@@ -399,9 +455,16 @@ def test_summarize_reads_the_early_curve(mods, tmp_path):
                     reason='~1.5 min more on 2 CPU cores: collect, fit and '
                     'both PPO runs again; set ZSL_SLOW_TESTS=1')
 def test_ppo_speed_pipeline_tiny(mods, tmp_path):
-  result = mods['ppo_speed'].main(['--tiny', '--pipeline',
+  # In a variant (as the MOPO-style setting): real PPO keeps the robot's
+  # settings, the model's PPO its overrides.
+  result = mods['ppo_speed'].main(['--tiny', '--pipeline', '--members', '2',
+                                   '--disagreement-penalty', '1',
+                                   '--ppo', 'episode_length=10',
                                    '--out', str(tmp_path / 'pipe.json')])
   m, q = result['pipeline']['model_pipeline'], result['pipeline']['real_ppo']
+  assert m['variant']['variant'] == 'k2_penalty1_ep10'
+  assert result['pipeline']['ppo_config']['episode_length'] == 10
+  assert q['ppo_config']['episode_length'] == 20
   assert m['real_steps'] >= 2000 and q['real_steps'] >= 0
   assert _finite(m['wall_s'], m['mjx_return'], q['wall_s'])
   assert isinstance(q['reached'], bool)
@@ -414,7 +477,6 @@ def test_sensor_screen_adds_imu_columns(tmp_path):
   the fit reads the variant's columns (monitored on the paper's, the base
   weighted), and the summary tables it."""
   import subprocess
-  import sys
   work = tmp_path / 'screen'
   subprocess.run([sys.executable, str(BENCH / 'sensor_screen.py'), '--tiny',
                   '--variant', 'gyro_yaw', '--work-dir', str(work),

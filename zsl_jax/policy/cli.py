@@ -61,7 +61,9 @@ def fall_margin(text: str) -> tuple[float, float]:
         f'{text!r}') from None
 
 
-def _add_model_env_args(p, member_only: bool = False) -> None:
+def add_model_env_args(p, member_only: bool = False) -> None:
+  """ModelEnv's options as flags (read back by :func:`model_env_options`);
+  ``member_only``: just ``--member`` (evaluation reads no other)."""
   from zsl_jax.policy.model_env import MEMBERS
   g = p.add_argument_group(
       'uncertainty in the model env (ensembles: zsl fit --members K)')
@@ -98,6 +100,16 @@ def model_env_options(args) -> dict[str, Any]:
   env's defaults)."""
   return {k: getattr(args, k) for k in _MODEL_ENV_OPTIONS
           if getattr(args, k, None) is not None}
+
+
+def check_ensemble_options(env_options: dict[str, Any], members: int
+                           ) -> None:
+  """Raises ValueError if an option that reads the members' disagreement is
+  set for a single model (``members`` < 2)."""
+  keys = set(env_options) & set(_ENSEMBLE_OPTIONS) if members < 2 else ()
+  if keys:
+    raise ValueError(f'{", ".join(sorted(keys))} need an ensemble: pass '
+                     '--members K (K >= 2)')
 
 
 def _add_ppo_args(p) -> None:
@@ -140,7 +152,7 @@ def register(sub) -> None:
   p.add_argument('--eval-in-mjx', action='store_true',
                  help='learning-curve evaluations on the real robot instead '
                  'of in the model (slower: MJX physics)')
-  _add_model_env_args(p)
+  add_model_env_args(p)
   _add_ppo_args(p)
   p.set_defaults(func=run_train)
 
@@ -153,7 +165,7 @@ def register(sub) -> None:
   p.add_argument('--task', required=True)
   p.add_argument('--model', default=None,
                  help='self-model: also report the return it predicts')
-  _add_model_env_args(p, member_only=True)
+  add_model_env_args(p, member_only=True)
   p.add_argument('--episodes', type=positive_int, default=16)
   p.add_argument('--episode-length', type=positive_int, default=None)
   p.add_argument('--seed', type=int, default=0)
@@ -182,7 +194,7 @@ def register(sub) -> None:
   add_config_args(p.add_argument_group(
       'self-model fit (override the preset\'s sizes; see zsl fit)'),
       prefix='fit-', ensemble=False)
-  _add_model_env_args(p)
+  add_model_env_args(p)
   _add_ppo_args(p)
   p.set_defaults(func=run_pipeline)
 
@@ -343,11 +355,7 @@ def run_pipeline(args) -> int:
   from zsl_jax.selfmodel.cli import config_overrides
 
   env_options = model_env_options(args)
-  if env_options and args.members < 2:
-    keys = set(env_options) & set(_ENSEMBLE_OPTIONS)
-    if keys:
-      raise ValueError(f'{", ".join(sorted(keys))} need an ensemble: pass '
-                       '--members K (K >= 2)')
+  check_ensemble_options(env_options, args.members)
   out = os.path.abspath(args.out or os.path.join('runs', args.robot))
   if os.path.exists(os.path.join(out, 'summary.json')) and not args.force:
     raise FileExistsError(f'{out} holds a finished run; pass --force or '

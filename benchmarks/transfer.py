@@ -358,7 +358,7 @@ def eval_seed(args: argparse.Namespace) -> int:
 
 def run_transfer(args) -> dict[str, Any]:
   """Fit (cached) -> PPO in the model env -> MJX evaluation; a JSON record."""
-  from zsl_jax.policy.evaluate import evaluate, json_summary
+  from zsl_jax.policy.evaluate import evaluate, forecast, json_summary
   from zsl_jax.policy.model_env import ModelEnv, disagreement_excess
   from zsl_jax.policy.train import train_policy
   data_path, train, val = load_data(args)
@@ -390,6 +390,17 @@ def run_transfer(args) -> dict[str, Any]:
   real, pred = res['policy']['return_mean'], res['model']['return_mean']
   last = hist[-1] if hist else {}
   penalised = penalised_forecast(opts, res['model'])
+  # The same policy's forecast under other member choices (an ensemble's
+  # rollout is a choice too), from the same starts and keys.
+  forecasts = {}
+  for choice in (args.forecasts if members > 1 else []):
+    f = forecast(artifact, args.robot, args.task, model, episodes=episodes,
+                 seed=eval_seed(args), episode_length=length,
+                 model_env_options={'member': choice})
+    forecasts[choice] = {'return': f['return_mean'],
+                         'distance': f['distance_mean'],
+                         'length': f['length_mean'],
+                         'gap': relative_gap(f['return_mean'], real)}
   return {
       'kind': 'transfer', 'robot': args.robot, 'task': args.task,
       'option': args.option, 'label': args.label or args.option,
@@ -415,6 +426,7 @@ def run_transfer(args) -> dict[str, Any]:
       'model_penalised_return': penalised,
       'transfer_gap_penalised': relative_gap(penalised, real),
       'model_disagreement': res['model'].get('disagreement_mean'),
+      'forecasts': forecasts,
       # What PPO optimised (penalised, halted) at its last evaluation.
       'model_objective_return': finite(last.get('eval/episode_reward')),
       'model_task_return': finite(last.get('eval/episode_task_reward')),
@@ -639,6 +651,7 @@ def summarize(folders: str | list[str],
     row['penalised_below_mjx'] = (
         [sum(r['model_penalised_return'] <= r['mjx_return']
              for r in penalised), len(penalised)] if penalised else None)
+    row['forecasts'] = _forecast_gaps(runs)
     rows.append(row)
     row_runs.append(runs)
   # The baseline is the plain single model (label 'single'), not a variant
@@ -663,6 +676,26 @@ def summarize(folders: str | list[str],
                                  r['distance_over_single'] >= 2.0)
     r['targets'] = checks
   return {'rows': rows, 'time_fit': timings}
+
+
+def _forecast_gaps(runs: list) -> dict[str, Any]:
+  """Per member choice of ``--forecasts``: its gaps' median, mean and how
+  many runs are within ``GAP_TARGET``, over the runs that have it."""
+  out = {}
+  for choice in sorted({c for r in runs for c in r.get('forecasts') or {}}):
+    gaps = [r['forecasts'][choice]['gap'] for r in runs
+            if choice in (r.get('forecasts') or {})
+            and r['forecasts'][choice]['gap'] is not None]
+    if gaps:
+      ret, ret_std = _mean_std([r['forecasts'][choice]['return']
+                                for r in runs
+                                if choice in (r.get('forecasts') or {})])
+      out[choice] = {'median': float(np.median(gaps)),
+                     'mean': float(np.mean(gaps)),
+                     'within': [sum(g <= GAP_TARGET for g in gaps),
+                                len(gaps)],
+                     'return': ret, 'return_std': ret_std}
+  return out
 
 
 def _distance_ratio(runs: list, base_runs: list) -> float | None:
@@ -757,6 +790,20 @@ def table(summary: dict[str, Any]) -> str:
         f'{_fmt(r["replay_10"], r["replay_10_std"])} | '
         f'{"n/a" if ratio is None else f"{ratio:.2f}"} | '
         f'{_fmt_paired(r.get("paired"))} | {targets} |')
+  with_forecasts = [r for r in summary['rows'] if r.get('forecasts')]
+  if with_forecasts:
+    lines += ['', 'Forecasts under each member choice (--forecasts), from '
+              'the same starts:', '',
+              '| robot | option | member choice | forecast | gap median '
+              '(≤ 10 %) | gap mean |', '|---|---|---|---:|---:|---:|']
+    for r in with_forecasts:
+      for choice, f in r['forecasts'].items():
+        lines.append(
+            f'| {r["robot"]} | {r["label"]} | {choice} | '
+            f'{_fmt(f["return"], f["return_std"])} | '
+            f'{100 * f["median"]:.1f} % '
+            f'({f["within"][0]}/{f["within"][1]}) | '
+            f'{100 * f["mean"]:.1f} % |')
   for t in summary['time_fit']:
     lines += ['', f'Fit time, {t["robot"]} ({t["train_tuples"]:,} tuples): '
               f'one fit {t["single"]["seconds_per_epoch"]:.3f} s/epoch', '',
@@ -773,6 +820,16 @@ def table(summary: dict[str, Any]) -> str:
 
 def _median(xs) -> float | None:
   return float(np.median(xs)) if len(xs) else None
+
+
+def _member_list(text: str) -> list[str]:
+  from zsl_jax.policy.model_env import MEMBERS
+  out = [t.strip() for t in text.split(',') if t.strip()]
+  bad = [t for t in out if t not in MEMBERS]
+  if bad:
+    raise argparse.ArgumentTypeError(
+        f'unknown member choice(s) {bad}; valid: {", ".join(MEMBERS)}')
+  return out
 
 
 def _int_list(text: str) -> list[int]:
@@ -861,6 +918,13 @@ def parse(argv=None) -> argparse.Namespace:
                  'name the variant with --label)')
   p.add_argument('--episodes', type=int, default=None,
                  help='MJX evaluation episodes (default 16)')
+  p.add_argument('--forecasts', type=_member_list, default=[],
+                 metavar='CHOICE,...',
+                 help='an ensemble\'s forecast of the policy also under '
+                 'these member choices (mean, episode, step), from the MJX '
+                 'evaluation\'s starts: which rollout of the ensemble '
+                 'predicts MJX best (recorded as forecasts, tabled by '
+                 '--summary)')
   p.add_argument('--data', default=None, help='dataset .npz (collected '
                  'there if missing; default WORK_DIR/data/ROBOT.npz)')
   p.add_argument('--data-seed', type=int, default=0)

@@ -644,7 +644,8 @@ def test_transfer_benchmark_tiny(tmp_path):
   argv = common + ['--option', 'threshold', '--member', 'episode',
                    '--penalty', '0.5', '--penalty-floor-quantile', '0.5',
                    '--dataset-starts', '0.5', '--label', 'combo',
-                   '--ppo', 'episode_length=15', '--eval-seed', '7']
+                   '--ppo', 'episode_length=15', '--eval-seed', '7',
+                   '--forecasts', 'episode,step']
   result = bench.main(argv)
   path = pathlib.Path(result['path'])
   written = json.loads(path.read_text())
@@ -672,6 +673,16 @@ def test_transfer_benchmark_tiny(tmp_path):
                                   written['mjx_return']) /
                               abs(written['mjx_return']))
   assert written['model_steps'] > 0 and not written['fit']['cached']
+  # --forecasts: the trained choice's forecast is the evaluation's own (same
+  # starts and keys); another choice is another rollout of the ensemble.
+  fc = written['forecasts']
+  assert set(fc) == {'episode', 'step'}
+  assert fc['episode']['return'] == pytest.approx(
+      written['model_predicted_return'], rel=1e-6)
+  assert fc['episode']['length'] == written['eval']['model']['length_mean']
+  assert fc['step']['gap'] == pytest.approx(
+      abs(fc['step']['return'] - written['mjx_return']) /
+      abs(written['mjx_return']))
   # The penalised forecast: the forecast less 0.5 x the disagreement above
   # the floor, summed along its own episodes.
   model = written['eval']['model']
@@ -787,10 +798,23 @@ def test_transfer_summary(tmp_path):
     if s < 2:
       run('single', s, 1.0, 1.0, 30.0, robot='walker2d')
     run('episode', s, 1.0, d, 30.0, robot='walker2d')
+  # --forecasts on two of halfcheetah's episode runs: gaps 0.1 and 0.3 under
+  # member per step.
+  for s, g in ((0, 0.1), (1, 0.3)):
+    f = tmp_path / f'halfcheetah_episode_{s}_None.json'
+    rec = json.loads(f.read_text())
+    rec['forecasts'] = {'step': {'return': 30.0 * (1 + g), 'gap': g,
+                                 'distance': 1.0, 'length': 10.0}}
+    f.write_text(json.dumps(rec))
   summary = bench.main(['--summary', str(tmp_path), '--out',
                         str(tmp_path / 't.md')])
   by = lambda robot: {r['label']: r for r in summary['rows']
                       if r['robot'] == robot}
+  fc = by('halfcheetah')['episode']['forecasts']['step']
+  assert fc['median'] == pytest.approx(0.2) and fc['within'] == [1, 2]
+  assert by('halfcheetah')['single']['forecasts'] == {}
+  assert ('| halfcheetah | episode | step | 36 ± 4.2 | 20.0 % (1/2) | '
+          '20.0 % |') in (tmp_path / 't.md').read_text()
   assert by('hopper')['episode']['distance_over_single'] is None
   assert by('hopper')['single']['distance_over_single'] is None
   assert by('walker2d')['episode']['distance'] == pytest.approx(4.0)

@@ -7,17 +7,20 @@
   artifact, history = train_policy(env, ppo_config('ant'), progress=True,
                                    out_dir='runs/ant/policy_walk')
   result = evaluate(artifact, 'ant', 'walk', self_model=env.self_model)
+  per_step = forecast(artifact, 'ant', 'walk', ensemble,
+                      model_env_options={'member': 'step'})  # model only
   policy = load_policy('runs/ant/policy_walk/policy')  # obs, rng -> action
 """
 
 from zsl_jax.policy.config import PPOConfig, ppo_config, small, tiny
-from zsl_jax.policy.evaluate import evaluate, json_summary
+from zsl_jax.policy.evaluate import evaluate, forecast, json_summary
 from zsl_jax.policy.model_env import ModelEnv, initial_states
 from zsl_jax.policy.train import (Policy, PolicyArtifact,
                                   enable_compilation_cache, load_policy,
                                   train_policy)
 
 __all__ = ['ModelEnv', 'PPOConfig', 'Policy', 'PolicyArtifact',
-           'enable_compilation_cache', 'evaluate', 'initial_states',
+           'enable_compilation_cache', 'evaluate', 'forecast',
+           'initial_states',
            'json_summary', 'load_policy', 'ppo_config', 'small', 'tiny',
            'train_policy']

@@ -95,6 +95,21 @@ def _summary(arrays: dict[str, np.ndarray]) -> dict[str, float]:
           'length_mean': float(alive.sum(axis=1).mean())}
 
 
+def _setup(policy, robot: str, task: str, episodes: int, seed: int):
+  """The policy, the MJX env, the seed's key and its three draws (resets,
+  the policy's rollout, the random floor) and the [E] reset states."""
+  policy = _as_policy(policy)
+  env = envs_lib.make(robot, task=task)  # ValueError on unknown robot/task
+  env.spec.require('the policy', policy.robot, policy.sensor_names,
+                   'train it again')
+  if episodes < 1:
+    raise ValueError(f'episodes must be positive, got {episodes}')
+  rng = jax.random.PRNGKey(seed)
+  keys = jax.random.split(rng, 3)
+  state0 = jax.jit(jax.vmap(env.reset))(jax.random.split(keys[0], episodes))
+  return policy, env, rng, tuple(keys), state0
+
+
 def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
              episode_length: int | None = None, self_model=None,
              random_floor: bool = True,
@@ -141,12 +156,8 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
     ValueError: the policy is of another robot or sensor layout, the task is
       unknown, or the self-model is of another robot.
   """
-  policy = _as_policy(policy)
-  env = envs_lib.make(robot, task=task)  # ValueError on unknown robot/task
-  env.spec.require('the policy', policy.robot, policy.sensor_names,
-                   'train it again')
-  if episodes < 1:
-    raise ValueError(f'episodes must be positive, got {episodes}')
+  policy, env, rng, (k_reset, k_roll, k_rand), state0 = _setup(
+      policy, robot, task, episodes, seed)
   others = {name: _as_policy(p) for name, p in (others or {}).items()}
   for name, other in others.items():
     if name in ('policy', 'random', 'model'):
@@ -155,9 +166,6 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
     env.spec.require(f'policy {name!r}', other.robot, other.sensor_names,
                      'train it again')
   T = int(episode_length or env.episode_length)
-  rng = jax.random.PRNGKey(seed)
-  k_reset, k_roll, k_rand = jax.random.split(rng, 3)
-  state0 = jax.jit(jax.vmap(env.reset))(jax.random.split(k_reset, episodes))
 
   real_pos = lambda s: env.base_position(s.pipeline_state)
   run = jax.jit(functools.partial(_rollout, env, policy.apply,
@@ -191,26 +199,9 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
       results[label] = _summary(out)
 
   if self_model is not None:
-    from zsl_jax.policy.model_env import ModelEnv
     options = dict(model_env_options or {})
-    menv = ModelEnv(self_model, robot, task, **options)
-    # The model env's own draws (members) from a key of their own, so the
-    # policy's and the real env's keys stay what they were.
-    env_keys = jax.random.split(jax.random.fold_in(rng, 0x40DE), episodes)
-    mstate0 = jax.jit(jax.vmap(menv.reset_from))(state0.obs, env_keys)
-    model_pos = lambda s: s.pipeline_state.position
-    metric = 'disagreement' if 'disagreement' in mstate0.metrics else None
-    mrun = jax.jit(functools.partial(_rollout, menv, policy.apply,
-                                     policy.deterministic, T,
-                                     position_fn=model_pos, metric=metric))
-    out = jax.device_get(mrun(policy.params, mstate0, k_roll,
-                              jnp.asarray(False)))
-    # The model's x starts at 0; real positions start at the reset's x.
-    arrays['model'] = out
-    results['model'] = _summary(out)
-    if metric:
-      results['model']['disagreement_mean'] = float(
-          out[metric].sum() / max(out['alive'].sum(), 1))
+    results['model'], arrays['model'] = _model_rollout(
+        policy, robot, task, self_model, options, state0.obs, rng, k_roll, T)
     results['model_env_options'] = options
     results['transfer_gap'] = (results['model']['return_mean']
                                - results['policy']['return_mean'])
@@ -226,6 +217,57 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
           **({'disagreement': np.asarray(v['disagreement'])}
              if 'disagreement' in v else {})} for k, v in arrays.items()}
   return results
+
+
+def _model_rollout(policy, robot: str, task: str, self_model,
+                   options: dict[str, Any], obs0: jax.Array, rng: jax.Array,
+                   k_roll: jax.Array, T: int
+                   ) -> tuple[dict[str, float], dict[str, np.ndarray]]:
+  """The self-model's forecast of ``policy`` from the real starts' obs.
+
+  Returns:
+    (its summary, with an ensemble's 'disagreement_mean' per counted step;
+    the rollout's arrays). The model's x starts at 0.
+  """
+  from zsl_jax.policy.model_env import ModelEnv
+  menv = ModelEnv(self_model, robot, task, **options)
+  # The model env's own draws (members) from a key of their own, so the
+  # policy's and the real env's keys stay what they were.
+  env_keys = jax.random.split(jax.random.fold_in(rng, 0x40DE), obs0.shape[0])
+  mstate0 = jax.jit(jax.vmap(menv.reset_from))(obs0, env_keys)
+  metric = 'disagreement' if 'disagreement' in mstate0.metrics else None
+  mrun = jax.jit(functools.partial(
+      _rollout, menv, policy.apply, policy.deterministic, T,
+      position_fn=lambda s: s.pipeline_state.position, metric=metric))
+  out = jax.device_get(mrun(policy.params, mstate0, k_roll,
+                            jnp.asarray(False)))
+  summary = _summary(out)
+  if metric:
+    summary['disagreement_mean'] = float(
+        out[metric].sum() / max(out['alive'].sum(), 1))
+  return summary, out
+
+
+def forecast(policy, robot: str, task: str, self_model, episodes: int = 16,
+             seed: int = 0, episode_length: int | None = None,
+             model_env_options: dict[str, Any] | None = None
+             ) -> dict[str, float]:
+  """What the self-model predicts for ``policy``: :func:`evaluate`'s
+  'model' figures alone, from the same starts and keys as an ``evaluate``
+  of the same seed, episodes and length (so the two compare), without the
+  MJX rollouts. E.g. an ensemble's forecast under each member choice.
+
+  Args:
+    model_env_options: ``ModelEnv`` options of the forecast (e.g.
+      ``{'member': 'step'}``).
+  """
+  policy, env, rng, (_, k_roll, _), state0 = _setup(policy, robot, task,
+                                                   episodes, seed)
+  T = int(episode_length or env.episode_length)
+  summary, _ = _model_rollout(policy, robot, task, self_model,
+                              dict(model_env_options or {}), state0.obs, rng,
+                              k_roll, T)
+  return summary
 
 
 REPLAY_HORIZONS = (1, 10, 50, 100)

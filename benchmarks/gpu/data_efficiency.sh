@@ -7,7 +7,9 @@
 # DIR (skipped when it exists, so a cut-off sweep resumes where it stopped
 # when DIR is carried to the next call); summarize.py makes the table, the
 # plot and a JSON at the end. EXTRA: flags for every model run (e.g.
-# "--fit-epochs 40", zsl run's GPU cap). BASELINES=0 leaves the baselines
+# "--fit-epochs 40", zsl run's GPU cap; or a variant's, which names its own
+# files: "--members 5 --disagreement-penalty 10 --dataset-starts 1.0 --ppo
+# episode_length=20 --fit-epochs 12", session 54). BASELINES=0 leaves the baselines
 # out: their 16 envs are latency-bound and run on a CPU too (session 8).
 #   ROBOTS=hopper SEEDS="0 1 2" bash benchmarks/gpu/data_efficiency.sh   (TINY=1: CPU)
 DIR=${DIR:-$(dirname "$0")/../../runs/data_efficiency}

@@ -683,13 +683,11 @@ def _forecast_gaps(runs: list) -> dict[str, Any]:
   many runs are within ``GAP_TARGET``, over the runs that have it."""
   out = {}
   for choice in sorted({c for r in runs for c in r.get('forecasts') or {}}):
-    gaps = [r['forecasts'][choice]['gap'] for r in runs
-            if choice in (r.get('forecasts') or {})
-            and r['forecasts'][choice]['gap'] is not None]
+    have = [r['forecasts'][choice] for r in runs
+            if choice in (r.get('forecasts') or {})]
+    gaps = [f['gap'] for f in have if f['gap'] is not None]
     if gaps:
-      ret, ret_std = _mean_std([r['forecasts'][choice]['return']
-                                for r in runs
-                                if choice in (r.get('forecasts') or {})])
+      ret, ret_std = _mean_std([f['return'] for f in have])
       out[choice] = {'median': float(np.median(gaps)),
                      'mean': float(np.mean(gaps)),
                      'within': [sum(g <= GAP_TARGET for g in gaps),

@@ -46,8 +46,9 @@ Each PPO training step collects ``--rounds`` unrolls from every env
 ``ppo_config(robot)``. ``--pipeline`` instead times the whole model-based
 pipeline (collect + fit + PPO in the model, as ``data_efficiency.py``) and
 real-env PPO with the same PPO settings, stopped at the first evaluation
-whose MJX return reaches the model-trained policy's; both report the real
-steps they used. The model pipeline takes ``data_efficiency.py``'s variant
+whose MJX return reaches the model-trained policy's (after step 0); both
+report the real steps they used, and real PPO's step-0 return says whether
+its untrained policy already scored the target. The model pipeline takes ``data_efficiency.py``'s variant
 flags (an ensemble, ModelEnv's options, ``--ppo`` overrides of the PPO in
 the model); real PPO keeps the robot's settings.
 
@@ -367,6 +368,29 @@ def bench_speed(args, save=lambda rows: None) -> list[dict[str, Any]]:
   return rows
 
 
+def untrained(rows: list[dict[str, float]], target: float | None
+              ) -> dict[str, Any]:
+  """Real PPO's untrained policy (its step-0 evaluation) against the target.
+
+  The race stops real PPO at its first evaluation *after* step 0 at or
+  above the target, so its steps are what training took. Where the
+  untrained policy already scores the target, the model pipeline's policy
+  is no better than no training, and those steps say nothing of its cost
+  (session 55: returns 0.7 and 10 from 1,100 tuples, against 25 to 26 for
+  real PPO's untrained policy).
+
+  Returns:
+    'untrained_return' (None without a step-0 row) and
+    'untrained_reaches_target'.
+  """
+  ret = None
+  if rows and rows[0].get('step') == 0:
+    ret = finite(rows[0].get('eval/episode_reward'))
+  return {'untrained_return': ret,
+          'untrained_reaches_target': bool(
+              ret is not None and target is not None and ret >= target)}
+
+
 def bench_pipeline(args) -> dict[str, Any]:
   from zsl_jax import envs
   # The model pipeline is data_efficiency.py's run (collect, fit, PPO in
@@ -402,7 +426,7 @@ def bench_pipeline(args) -> dict[str, Any]:
           'mjx_return': finite(rows[-1].get('eval/episode_reward'))
           if rows else None, 'curve': de.curve(rows),
           'max_real_steps': real_cfg.num_timesteps,
-          'ppo_config': real_cfg.to_json()},
+          **untrained(rows, target), 'ppo_config': real_cfg.to_json()},
       'ppo_config': rec['ppo_config']}
 
 
@@ -480,6 +504,10 @@ def main(argv=None) -> dict[str, Any]:
     print(f'| real PPO ({"reached" if q["reached"] else "NOT reached, cap"})'
           f' | {q["real_steps"]:,} | {q["wall_s"]:.1f} | '
           f'{q["mjx_return"] if q["mjx_return"] is not None else float("nan"):.4g} |')
+    if q['untrained_reaches_target']:
+      print(f'(real PPO\'s untrained policy already scored '
+            f'{q["untrained_return"]:.4g} at step 0: the model pipeline\'s '
+            'policy is no better than no training)')
   else:
     def save(rows):
       if args.out:

@@ -468,7 +468,23 @@ def test_ppo_speed_pipeline_tiny(mods, tmp_path):
   assert m['real_steps'] >= 2000 and q['real_steps'] >= 0
   assert _finite(m['wall_s'], m['mjx_return'], q['wall_s'])
   assert isinstance(q['reached'], bool)
+  assert isinstance(q['untrained_reaches_target'], bool)
   assert q['real_steps'] <= q['max_real_steps']
+
+
+def test_ppo_speed_pipeline_flags_an_untrained_win(mods):
+  # The race's real PPO stops after step 0; its step-0 return still says
+  # whether the model's policy beat no training at all.
+  rows = [{'step': 0, 'eval/episode_reward': 25.5},
+          {'step': 266240, 'eval/episode_reward': 26.6}]
+  u = mods['ppo_speed'].untrained
+  assert u(rows, 0.71) == {'untrained_return': 25.5,
+                           'untrained_reaches_target': True}
+  assert u(rows, 368.5)['untrained_reaches_target'] is False
+  assert u(rows[1:], 0.71) == {'untrained_return': None,
+                               'untrained_reaches_target': False}
+  assert u([{'step': 0, 'eval/episode_reward': float('nan')}], 0.0) == {
+      'untrained_return': None, 'untrained_reaches_target': False}
 
 
 def test_sensor_screen_adds_imu_columns(tmp_path):

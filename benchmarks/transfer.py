@@ -358,7 +358,7 @@ def eval_seed(args: argparse.Namespace) -> int:
 
 def run_transfer(args) -> dict[str, Any]:
   """Fit (cached) -> PPO in the model env -> MJX evaluation; a JSON record."""
-  from zsl_jax.policy.evaluate import evaluate, forecast, json_summary
+  from zsl_jax.policy.evaluate import evaluate, forecasts, json_summary
   from zsl_jax.policy.model_env import ModelEnv, disagreement_excess
   from zsl_jax.policy.train import train_policy
   data_path, train, val = load_data(args)
@@ -392,15 +392,16 @@ def run_transfer(args) -> dict[str, Any]:
   penalised = penalised_forecast(opts, res['model'])
   # The same policy's forecast under other member choices (an ensemble's
   # rollout is a choice too), from the same starts and keys.
-  forecasts = {}
-  for choice in (args.forecasts if members > 1 else []):
-    f = forecast(artifact, args.robot, args.task, model, episodes=episodes,
-                 seed=eval_seed(args), episode_length=length,
-                 model_env_options={'member': choice})
-    forecasts[choice] = {'return': f['return_mean'],
-                         'distance': f['distance_mean'],
-                         'length': f['length_mean'],
-                         'gap': relative_gap(f['return_mean'], real)}
+  choices = {c: {'member': c} for c in (args.forecasts if members > 1
+                                          else [])}
+  by_choice = forecasts(artifact, args.robot, args.task, model, choices,
+                        episodes=episodes, seed=eval_seed(args),
+                        episode_length=length) if choices else {}
+  forecast_records = {
+      c: {'return': f['return_mean'], 'distance': f['distance_mean'],
+          'length': f['length_mean'],
+          'gap': relative_gap(f['return_mean'], real)}
+      for c, f in by_choice.items()}
   return {
       'kind': 'transfer', 'robot': args.robot, 'task': args.task,
       'option': args.option, 'label': args.label or args.option,
@@ -426,7 +427,7 @@ def run_transfer(args) -> dict[str, Any]:
       'model_penalised_return': penalised,
       'transfer_gap_penalised': relative_gap(penalised, real),
       'model_disagreement': res['model'].get('disagreement_mean'),
-      'forecasts': forecasts,
+      'forecasts': forecast_records,
       # What PPO optimised (penalised, halted) at its last evaluation.
       'model_objective_return': finite(last.get('eval/episode_reward')),
       'model_task_return': finite(last.get('eval/episode_task_reward')),

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import functools
 import json
-from typing import Any
+from typing import Any, Mapping
 
 import jax
 import jax.numpy as jnp
@@ -261,13 +261,34 @@ def forecast(policy, robot: str, task: str, self_model, episodes: int = 16,
     model_env_options: ``ModelEnv`` options of the forecast (e.g.
       ``{'member': 'step'}``).
   """
+  return forecasts(policy, robot, task, self_model,
+                   {'': model_env_options}, episodes=episodes, seed=seed,
+                   episode_length=episode_length)['']
+
+
+def forecasts(policy, robot: str, task: str, self_model,
+              options: Mapping[str, dict[str, Any] | None],
+              episodes: int = 16, seed: int = 0,
+              episode_length: int | None = None
+              ) -> dict[str, dict[str, float]]:
+  """:func:`forecast` under several ``ModelEnv`` options, from one set of
+  starts: the MJX env, its jitted reset and the reset draws are made once
+  for all of them.
+
+  Args:
+    options: name -> ``ModelEnv`` options (e.g. ``{'mean': None, 'step':
+      {'member': 'step'}}``).
+
+  Returns:
+    name -> that forecast's summary.
+  """
   policy, env, rng, (_, k_roll, _), state0 = _setup(policy, robot, task,
                                                    episodes, seed)
   T = int(episode_length or env.episode_length)
-  summary, _ = _model_rollout(policy, robot, task, self_model,
-                              dict(model_env_options or {}), state0.obs, rng,
-                              k_roll, T)
-  return summary
+  return {name: _model_rollout(policy, robot, task, self_model,
+                               dict(opts or {}), state0.obs, rng, k_roll,
+                               T)[0]
+          for name, opts in options.items()}
 
 
 REPLAY_HORIZONS = (1, 10, 50, 100)

@@ -88,7 +88,8 @@ TINY = dict(tuples=2_000, rows=20, episodes=4, episode_length=20,
 _LABEL_NAMES = {'member': 'member-', 'disagreement_penalty': 'penalty',
                 'penalty_floor': 'floor', 'disagreement_threshold': 'threshold',
                 'halt_penalty': 'halt', 'dataset_starts': 'starts',
-                'fall_margin': 'margin', 'episode_length': 'ep'}
+                'fall_margin': 'margin', 'fall_penalty': 'fall',
+                'episode_length': 'ep'}
 
 
 @dataclasses.dataclass(frozen=True)

@@ -20,9 +20,10 @@ same starts, and the transfer gap |predicted - real| / |real|:
                   training-data states
 
 --member, --penalty, --penalty-floor(-quantile), --threshold,
---dataset-starts and --fall-margin also change any option (name the
-variant with --label; --fall-margin, a stricter fall rule in the model
-only, needs no ensemble). The prediction uses the
+--dataset-starts, --fall-margin and --fall-penalty also change any option
+(name the variant with --label; --fall-margin, a stricter fall rule in the
+model only, and --fall-penalty, a cost on the model's falls, need no
+ensemble). The prediction uses the
 option's member choice without its penalty, threshold or margin (those
 shape training, not the model's forecast); the objective PPO reached is
 recorded beside it.
@@ -275,6 +276,8 @@ def env_options(args, fit_record: dict[str, Any], val, model
     opts['halt_penalty'] = args.halt_penalty
   if args.fall_margin is not None:
     opts['fall_margin'] = args.fall_margin
+  if args.fall_penalty is not None:
+    opts['fall_penalty'] = args.fall_penalty
   if args.threshold is not None:
     opts['disagreement_threshold'] = args.threshold
   elif args.option == 'threshold':
@@ -908,6 +911,9 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--fall-margin', type=fall_margin, default=None,
                  metavar='HEIGHT,PITCH',
                  help='stricter fall rule in the model (as zsl train)')
+  p.add_argument('--fall-penalty', type=float, default=None,
+                 help='reward -= this where the model\'s robot falls (as '
+                 'zsl train)')
   p.add_argument('--steps', type=int, default=None, help='PPO steps')
   p.add_argument('--fit-epochs', type=int, default=None,
                  help='cap on the fit\'s epochs (default FitConfig\'s; '

@@ -225,6 +225,36 @@ def test_fall_margin_narrows_the_fall_rule_in_the_model_only(model):
       parser.parse_args(['run', '--robot', 'hopper', '--fall-margin', bad])
 
 
+def test_fall_penalty_charges_the_falling_step_only(model):
+  from zsl_jax import cli
+  from zsl_jax.policy.cli import model_env_options
+  spec = envs.sensor_spec(ROBOT)
+  a = jnp.zeros(8)
+
+  def reward_done(z, **options):
+    # Every prediction at height z, moving forward at 1 m/s.
+    state = jnp.zeros(spec.size).at[spec.index('z')].set(z).at[
+        spec.index('vel_x')].set(1.0)
+    env = ModelEnv(_Planted(model, state), ROBOT, 'walk', **options)
+    n = env.step(env.reset_from(state.at[spec.index('z')].set(0.55)), a)
+    return float(n.reward), float(n.done)
+
+  # ant falls below z = 0.2: at 0.1 the step ends the episode and costs 5
+  # more; upright, the cost is never charged.
+  assert reward_done(0.1) == (1.0, 1.0)
+  assert reward_done(0.1, fall_penalty=5.0) == (-4.0, 1.0)
+  assert reward_done(0.4, fall_penalty=5.0) == (1.0, 0.0)
+  # The fall rule is the model's: a margin that makes 0.4 m a fall charges
+  # it there.
+  assert reward_done(0.4, fall_penalty=5.0, fall_margin=(0.3, 0.0)) == (
+      -4.0, 1.0)
+  with pytest.raises(ValueError, match='fall_penalty'):
+    ModelEnv(model, ROBOT, 'walk', fall_penalty=-1.0)
+  args = cli.build_parser().parse_args(['train', '--model', 'm', '--task',
+                                        'walk', '--fall-penalty', '20'])
+  assert model_env_options(args) == {'fall_penalty': 20.0}
+
+
 # -- bad input -----------------------------------------------------------------------
 def test_bad_inputs(model, dataset):
   with pytest.raises(ValueError, match='robot'):

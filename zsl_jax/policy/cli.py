@@ -13,9 +13,10 @@ sizes on a CPU take hours); options you set override the preset's.
 
 ``--members K`` fits an ensemble instead of one model; ``--member``,
 ``--disagreement-penalty``, ``--penalty-floor``, ``--disagreement-threshold``,
-``--halt-penalty``, ``--dataset-starts`` and ``--fall-margin`` (also flags
-of ``zsl train``) set the model env's uncertainty options
-(``zsl_jax.policy.model_env``); the last two need no ensemble.
+``--halt-penalty``, ``--dataset-starts``, ``--fall-margin`` and
+``--fall-penalty`` (also flags of ``zsl train``) set the model env's
+uncertainty options (``zsl_jax.policy.model_env``); the last three need no
+ensemble.
 """
 
 from __future__ import annotations
@@ -47,7 +48,8 @@ def _tasks(text: str) -> list[str]:
 # The first five act on the members' disagreement, so they need K >= 2.
 _ENSEMBLE_OPTIONS = ('member', 'disagreement_penalty', 'penalty_floor',
                      'disagreement_threshold', 'halt_penalty')
-_MODEL_ENV_OPTIONS = _ENSEMBLE_OPTIONS + ('dataset_starts', 'fall_margin')
+_MODEL_ENV_OPTIONS = _ENSEMBLE_OPTIONS + ('dataset_starts', 'fall_margin',
+                                          'fall_penalty')
 
 
 def fall_margin(text: str) -> tuple[float, float]:
@@ -93,6 +95,10 @@ def add_model_env_args(p, member_only: bool = False) -> None:
                  'to the edges of the robot\'s fall rule (e.g. 0.1,0.3): '
                  'keeps policies off the edge where small model errors '
                  'decide the fall')
+  g.add_argument('--fall-penalty', type=float, default=None,
+                 help='in the model only, reward -= this on the step the '
+                 'robot falls, so that under a disagreement penalty an '
+                 'early fall does not pay; default 0')
 
 
 def model_env_options(args) -> dict[str, Any]:

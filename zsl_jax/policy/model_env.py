@@ -34,8 +34,12 @@ they do not):
 * ``dataset_starts``: this fraction of episodes starts from a state of the
   dataset (any state the model was fit on), the rest from real resets.
 
-One option needs no ensemble:
+Two options need no ensemble:
 
+* ``fall_penalty``: reward -= this on the step where the model's robot
+  falls (the episode still ends there). Under a disagreement penalty every
+  step costs, so an early fall pays; a fall cost of about the penalty a
+  whole model episode would charge makes it not pay.
 * ``fall_margin``: (height m, pitch rad) by which the model's fall rule is
   stricter than the robot's: a predicted state ends the episode once it is
   that close to the healthy range's edges (hopper's z > 0.8, |pitch| < 1
@@ -215,6 +219,9 @@ class ModelEnv(brax_base.Env):
       threshold is ``-halt_penalty`` (0: that unreliable step earns nothing).
     dataset_starts: the fraction, in [0, 1], of episodes that start from a
       state of ``dataset`` (drawn from all its S_t) instead of a real reset.
+    fall_penalty: >= 0, subtracted from the reward of a step on which the
+      predicted robot falls (by the model's fall rule, margin included);
+      MJX's rewards are unchanged.
     fall_margin: (height, pitch) >= 0 by which the healthy ranges of the
       robot's fall rule narrow at both finite ends, in the model only (see
       the module docstring); (0, 0): the robot's rule.
@@ -232,7 +239,8 @@ class ModelEnv(brax_base.Env):
                penalty_floor: float = 0.0,
                disagreement_threshold: float | None = None,
                halt_penalty: float = 0.0, dataset_starts: float = 0.0,
-               fall_margin: Sequence[float] = (0.0, 0.0)):
+               fall_margin: Sequence[float] = (0.0, 0.0),
+               fall_penalty: float = 0.0):
     if reset not in RESETS:
       raise ValueError(f'reset must be one of {RESETS}, got {reset!r}')
     if member not in MEMBERS:
@@ -261,6 +269,8 @@ class ModelEnv(brax_base.Env):
                        f'{disagreement_threshold}')
     if not halt_penalty >= 0:
       raise ValueError(f'halt_penalty must be >= 0, got {halt_penalty}')
+    if not fall_penalty >= 0:
+      raise ValueError(f'fall_penalty must be >= 0, got {fall_penalty}')
     if not 0.0 <= dataset_starts <= 1.0:
       raise ValueError(f'dataset_starts must be in [0, 1], got '
                        f'{dataset_starts}')
@@ -287,6 +297,7 @@ class ModelEnv(brax_base.Env):
     self.disagreement_threshold = (None if disagreement_threshold is None
                                    else float(disagreement_threshold))
     self.halt_penalty = float(halt_penalty)
+    self.fall_penalty = float(fall_penalty)
     self.dataset_starts = float(dataset_starts)
     self._starts = self._data_states = None
     if reset == 'dataset' or dataset_starts > 0:
@@ -427,6 +438,10 @@ class ModelEnv(brax_base.Env):
     task_reward = jnp.where(finite, task_reward, 0.0)
     done = jnp.where(finite, done, 1.0)
     reward = task_reward
+    if self.fall_penalty:
+      # Only a fall by the rule: a diverging model's end is not the robot's.
+      fell = jnp.logical_and(finite, envs_lib.fallen(self.ctx, pred))
+      reward = reward - self.fall_penalty * fell.astype(jnp.float32)
     if self.disagreement_penalty:
       reward = reward - self.disagreement_penalty * disagreement_excess(
           disagreement, self.penalty_floor)

@@ -48,9 +48,10 @@ pipeline (collect + fit + PPO in the model, as ``data_efficiency.py``) and
 real-env PPO with the same PPO settings, stopped at the first evaluation
 whose MJX return reaches the model-trained policy's (after step 0); both
 report the real steps they used, and real PPO's step-0 return says whether
-its untrained policy already scored the target. The model pipeline takes ``data_efficiency.py``'s variant
-flags (an ensemble, ModelEnv's options, ``--ppo`` overrides of the PPO in
-the model); real PPO keeps the robot's settings.
+its untrained policy already scored the target. The model pipeline takes
+``data_efficiency.py``'s variant flags (an ensemble, ModelEnv's options,
+``--ppo`` overrides of the PPO in the model); real PPO keeps the robot's
+settings.
 
   python benchmarks/ppo_speed.py --robot hopper --num-envs 256,1024,4096,16384
   python benchmarks/ppo_speed.py --robot ant --num-envs 4096 --steps 50000000 \

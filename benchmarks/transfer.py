@@ -24,8 +24,8 @@ same starts, and the transfer gap |predicted - real| / |real|:
 (name the variant with --label; --fall-margin, a stricter fall rule in the
 model only, and --fall-penalty, a cost on the model's falls, need no
 ensemble). The prediction uses the
-option's member choice without its penalty, threshold or margin (those
-shape training, not the model's forecast); the objective PPO reached is
+option's member choice without its penalty, threshold, margin or fall
+cost (those shape training, not the model's forecast); the objective PPO reached is
 recorded beside it.
 
 The models are fitted once per (robot, seed) and cached in --model-dir

@@ -104,7 +104,8 @@ def load_data(args):
     t0 = time.perf_counter()
     ds = data_lib.collect(args.robot, rows * steps, num_envs=rows,
                           seed=args.data_seed,
-                          action_correlation=args.action_correlation)
+                          action_correlation=args.action_correlation,
+                          velocity_frame=args.velocity_frame)
     ds.save(path, force=True)
     print(f'collected {ds.num_tuples:,} tuples in '
           f'{time.perf_counter() - t0:.0f} s -> {path}', file=sys.stderr)
@@ -152,9 +153,12 @@ def fit_overrides(args) -> dict[str, Any]:
 
 
 def data_tag(args) -> str:
-  """'' for the paper's independent random actions, else '_rho<RHO>'."""
+  """'' for the paper's independent random actions in world-frame
+  velocities, else '_rho<RHO>' and/or '_heading'."""
   rho = np.atleast_1d(getattr(args, 'action_correlation', 0.0))
-  return '_rho' + '-'.join(f'{v:g}' for v in rho) if rho.any() else ''
+  tag = '_rho' + '-'.join(f'{v:g}' for v in rho) if rho.any() else ''
+  return tag + ('_heading' if getattr(args, 'velocity_frame', 'world') ==
+                'heading' else '')
 
 
 def model_tag(args) -> str:
@@ -407,7 +411,8 @@ def run_transfer(args) -> dict[str, Any]:
       for c, f in by_choice.items()}
   return {
       'kind': 'transfer', 'robot': args.robot, 'task': args.task,
-      'option': args.option, 'label': args.label or args.option,
+      'option': args.option, 'label': label_of(args),
+      'velocity_frame': args.velocity_frame,
       'seed': int(args.seed), 'ppo_seed': int(ppo.seed),
       'eval_seed': eval_seed(args), 'tiny': bool(args.tiny), 'data': data_path,
       'action_correlation': np.asarray(args.action_correlation).tolist(),
@@ -543,7 +548,8 @@ def _settings(record: dict[str, Any]) -> dict[str, Any]:
     if opts.get(k) is not None:
       opts[k] = 'set'
   out = {'members': record.get('members'),
-         'action_correlation': record.get('action_correlation')}
+         'action_correlation': record.get('action_correlation'),
+         'velocity_frame': record.get('velocity_frame', 'world')}
   out.update({f'model_env.{k}': v for k, v in opts.items()})
   out.update({f'ppo.{k}': v for k, v in
               (record.get('ppo_config') or {}).items() if k != 'seed'})
@@ -938,6 +944,12 @@ def parse(argv=None) -> argparse.Namespace:
                  metavar='RHO', help='collect with uniform actions correlated '
                  'over ~1 / (1 - RHO) steps (zsl collect --action-correlation)'
                  '; 0: the paper\'s independent draws')
+  p.add_argument('--velocity-frame', choices=('world', 'heading'),
+                 default='world',
+                 help="ant, humanoid: 'heading' collects (and so fits and "
+                 'trains on) velocities along and across the base\'s heading '
+                 '(zsl collect --velocity-frame); its data, models and '
+                 "default label carry '_heading'")
   p.add_argument('--work-dir', default='runs/transfer')
   p.add_argument('--model-dir', default=None,
                  help='fitted-model cache (default WORK_DIR/models)')
@@ -995,8 +1007,17 @@ def result_name(args: argparse.Namespace) -> str:
     return f'time_fit_{args.robot}{tiny}.json'
   ppo = '' if args.ppo_seed is None else f'_ppo{args.ppo_seed}'
   ev = '' if args.eval_seed is None else f'_eval{args.eval_seed}'
-  return (f'transfer_{args.robot}_{args.task}_{args.label or args.option}'
+  return (f'transfer_{args.robot}_{args.task}_{label_of(args)}'
           f'{ppo}{ev}_s{args.seed}{tiny}.json')
+
+
+def label_of(args: argparse.Namespace) -> str:
+  """--label, else the option, with '_heading' for heading-frame data (so
+  that its runs are rows of their own beside the world frame's)."""
+  if args.label:
+    return args.label
+  return args.option + ('_heading' if args.velocity_frame == 'heading'
+                        else '')
 
 
 def main(argv=None) -> dict[str, Any]:

@@ -6,6 +6,7 @@ PyPI distribution)::
   from zsl_jax import envs
   env = envs.make('ant', task='walk')      # a brax Env, pure reset/step
   spec = envs.sensor_spec('ant')           # names every observation column
+  env = envs.make('ant', velocity_frame='heading')   # vel_fwd, vel_side
 """
 
 import contextlib as _contextlib
@@ -18,7 +19,7 @@ with _contextlib.redirect_stdout(_io.StringIO()):
 
 from zsl_jax.envs.mjx_env import RobotEnv, load_model
 from zsl_jax.envs.robots import ROBOTS, RobotConfig, get_robot
-from zsl_jax.envs.sensors import SensorSpec
+from zsl_jax.envs.sensors import VELOCITY_FRAMES, SensorSpec, velocity_frame
 from zsl_jax.envs.tasks import (TASKS, TaskContext, fallen, get_task,
                                 register_task, reward_and_done)
 
@@ -37,11 +38,13 @@ def make(robot: str, task: str = 'walk', **kwargs) -> RobotEnv:
   return RobotEnv(robot, task=task, **kwargs)
 
 
-def sensor_spec(robot: str) -> SensorSpec:
-  """The names of every dimension of ``robot``'s sensor state."""
-  return load_model(get_robot(robot))[2].spec
+def sensor_spec(robot: str, velocity_frame: str = 'world') -> SensorSpec:
+  """The names of every dimension of ``robot``'s sensor state (its
+  horizontal velocities in ``velocity_frame``: 'world' or 'heading')."""
+  return load_model(get_robot(robot).replace(
+      velocity_frame=velocity_frame))[2].spec
 
 
-__all__ = ['ROBOTS', 'TASKS', 'RobotConfig', 'RobotEnv', 'SensorSpec',
+__all__ = ['ROBOTS', 'TASKS', 'VELOCITY_FRAMES', 'RobotConfig', 'RobotEnv', 'SensorSpec',
            'TaskContext', 'fallen', 'get_robot', 'get_task', 'make',
-           'register_task', 'reward_and_done', 'sensor_spec']
+           'register_task', 'reward_and_done', 'sensor_spec', 'velocity_frame']

@@ -29,17 +29,18 @@ def load_model(robot: robots_lib.RobotConfig):
   """Compiles a robot's MJCF once; returns (MjModel, mjx.Model, layout)."""
   # Keyed on what shapes the model only, so configs that differ in episode
   # length or fall ranges share one device model.
-  return _load_model(robot.name, robot.xml, robot.planar, robot.mjx_options)
+  return _load_model(robot.name, robot.xml, robot.planar, robot.mjx_options,
+                     robot.velocity_frame)
 
 
 @functools.lru_cache(maxsize=None)
-def _load_model(name, xml, planar, mjx_options):
+def _load_model(name, xml, planar, mjx_options, velocity_frame='world'):
   # brax's loader fuses bodies joined without a joint (ant: 14 -> 10 bodies),
   # which MJX steps faster; the joints, and so the sensor state, are the same.
   mj_model = brax_mjcf.load_mjmodel(os.path.join(ASSETS, xml))
   for field, value in mjx_options:
     setattr(mj_model.opt, field, value)
-  layout = sensors.make_layout(name, planar, mj_model)
+  layout = sensors.make_layout(name, planar, mj_model, velocity_frame)
   return mj_model, mjx.put_model(mj_model), layout
 
 
@@ -52,12 +53,17 @@ class RobotEnv(brax_base.Env):
     n_frames: physics steps per control step (default: the robot's).
     episode_length: control steps per episode (default: the robot's); read by
       data collection and PPO, which end episodes, not by ``step``.
+    velocity_frame: 'world' or 'heading' (default: the robot's, 'world'):
+      the frame of the base's horizontal velocity sensors (free base only).
   """
 
   def __init__(self, robot: str | robots_lib.RobotConfig, task: str = 'walk',
-               n_frames: int | None = None, episode_length: int | None = None):
+               n_frames: int | None = None, episode_length: int | None = None,
+               velocity_frame: str | None = None):
     if isinstance(robot, str):
       robot = robots_lib.get_robot(robot)
+    if velocity_frame is not None:
+      robot = robot.replace(velocity_frame=velocity_frame)
     for name, value in (('n_frames', n_frames),
                         ('episode_length', episode_length)):
       if value is not None:

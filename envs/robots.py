@@ -30,6 +30,8 @@ from __future__ import annotations
 import dataclasses
 import math
 
+from zsl_jax.envs import sensors
+
 INF = math.inf
 
 
@@ -55,6 +57,10 @@ class RobotConfig:
       model is put on the device (``FAST_NEWTON`` for every robot;
       ``XML_SOLVER``, empty, keeps the XML's); a tuple keeps the config
       hashable.
+    velocity_frame: 'world' (the default) or, for a free base, 'heading':
+      the frame of the base's horizontal velocity sensors and so of the walk's
+      reward (``vel_fwd``, along the base's heading, as the paper's PyBullet
+      robots measure it; see ``zsl_jax.envs.sensors``).
   """
 
   name: str
@@ -69,6 +75,10 @@ class RobotConfig:
   reset_noise: float
   reset_velocity_noise: str = 'uniform'
   mjx_options: tuple[tuple[str, int], ...] = ()
+  velocity_frame: str = 'world'
+
+  def __post_init__(self):
+    sensors.check_velocity_frame(self.velocity_frame, self.planar, self.name)
 
   def replace(self, **changes) -> 'RobotConfig':
     return dataclasses.replace(self, **changes)

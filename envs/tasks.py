@@ -61,9 +61,13 @@ def get_task(name: str) -> TaskFn:
 
 
 def walk(ctx: TaskContext, state, action, next_state):
-  """Reward = forward (x) velocity: a return is the distance travelled / dt."""
+  """Reward = forward velocity: a return is the distance travelled / dt.
+
+  Forward is world x (``vel_x``), or, for a robot measuring its velocity in
+  its heading's frame, the direction it faces (``vel_fwd``, the paper's).
+  """
   del state, action
-  return next_state[ctx.spec.index('vel_x')], jnp.zeros((), bool)
+  return next_state[ctx.spec.index(ctx.spec.forward)], jnp.zeros((), bool)
 
 
 def jump(ctx: TaskContext, state, action, next_state):

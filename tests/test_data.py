@@ -234,3 +234,32 @@ def test_cli_refuses_bad_arguments(argv, message, tmp_path, capsys):
   with pytest.raises(SystemExit) as e:
     cli.main(['collect', '--out', str(tmp_path / 'x.npz')] + argv)
   assert e.value.code == 2 and message in capsys.readouterr().err
+
+
+def test_collect_in_the_heading_frame(tmp_path, capsys):
+  # The same seed in both frames: the same motion, read in two frames.
+  world = data.collect('ant', 40, num_envs=2, seed=1, episode_length=EPISODE)
+  out = str(tmp_path / 'heading.npz')
+  assert cli.main(['collect', '--robot', 'ant', '--steps', '40', '--envs',
+                   '2', '--episode-length', str(EPISODE), '--seed', '1',
+                   '--velocity-frame', 'heading', '--out', out,
+                   '--no-progress']) == 0
+  heading = data.load(out, robot='ant')
+  assert heading.meta['velocity_frame'] == 'heading'
+  assert world.meta['velocity_frame'] == 'world'
+  assert heading.sensor_names == envs.sensor_spec('ant', 'heading').names
+  np.testing.assert_array_equal(heading.actions, world.actions)
+  col = lambda ds, n: ds.next_obs[..., ds.sensor_names.index(n)]
+  # A rotation about z: the horizontal speed is kept, the frames differ.
+  np.testing.assert_allclose(
+      np.hypot(col(heading, 'vel_fwd'), col(heading, 'vel_side')),
+      np.hypot(col(world, 'vel_x'), col(world, 'vel_y')), rtol=1e-4,
+      atol=1e-5)
+  assert not np.allclose(col(heading, 'vel_fwd'), col(world, 'vel_x'))
+  for n in ('vel_z', 'roll', 'pitch', 'z', 'qpos:hip_1', 'qvel:ankle_4'):
+    np.testing.assert_allclose(col(heading, n), col(world, n), atol=1e-5)
+  # Planar robots have one frame only: a clear error, exit code 2.
+  assert cli.main(['collect', '--robot', 'hopper', '--steps', '40',
+                   '--velocity-frame', 'heading', '--out',
+                   str(tmp_path / 'h.npz'), '--no-progress']) == 2
+  assert 'x-z plane' in capsys.readouterr().err

@@ -885,6 +885,15 @@ def test_transfer_summary(tmp_path):
   assert bench.result_name(args) == \
       'transfer_halfcheetah_walk_single_ppo11_eval0_s2.json'
   assert bench.eval_seed(bench.parse(['--seed', '2'])) == 2
+  # --velocity-frame heading: data, models and the default label apart.
+  args = bench.parse(['--robot', 'ant', '--option', 'penalty',
+                      '--velocity-frame', 'heading', '--seed', '1'])
+  assert bench.result_name(args) == 'transfer_ant_walk_penalty_heading_s1.json'
+  assert bench.data_tag(args) == '_heading'
+  assert bench.model_tag(args).startswith('_heading')
+  assert bench.label_of(bench.parse(['--velocity-frame', 'heading', '--label',
+                                     'x'])) == 'x'
+  assert bench.data_tag(bench.parse(['--robot', 'ant'])) == ''
 
 
 def test_transfer_summary_folders_and_settings(tmp_path):

@@ -210,3 +210,73 @@ def test_every_robot_steps_with_the_fast_newton_settings(robot):
   xml_model, _, _ = mjx_env.load_model(cfg.replace(
       mjx_options=robots.XML_SOLVER))
   assert int(xml_model.opt.iterations) > 1
+
+
+# -- the heading frame (free base: ant, humanoid) ----------------------------
+def _yawed(env, heading, v_world):
+  """qpos/qvel of ``env`` at its rest pose turned by ``heading`` about z,
+  its base moving at world velocity ``v_world``."""
+  qpos = np.array(env.mj_model.qpos0, np.float32)
+  qpos[3:7] = [np.cos(heading / 2), 0.0, 0.0, np.sin(heading / 2)]
+  qvel = np.zeros(env.mj_model.nv, np.float32)
+  qvel[:3] = v_world
+  qvel[6:] = 0.1 * np.arange(env.mj_model.nv - 6)  # joints move too
+  return jnp.asarray(qpos), jnp.asarray(qvel)
+
+
+@pytest.mark.parametrize('robot', ['ant', 'humanoid'])
+def test_heading_frame_turns_the_base_velocity_with_the_yaw(robot):
+  world, heading = envs.make(robot), envs.make(robot, velocity_frame='heading')
+  assert heading.spec.velocity_frame == 'heading'
+  assert heading.spec.forward == 'vel_fwd' and world.spec.forward == 'vel_x'
+  assert heading.spec.lateral == 'vel_side' and world.spec.lateral == 'vel_y'
+  # Only the two horizontal velocities are renamed, in place.
+  swap = {'vel_x': 'vel_fwd', 'vel_y': 'vel_side'}
+  assert heading.spec.names == tuple(swap.get(n, n) for n in world.spec.names)
+  assert envs.velocity_frame(heading.spec.names) == 'heading'
+  assert envs.velocity_frame(world.spec.names) == 'world'
+  theta, speed = 0.7, 1.5
+  along = speed * np.array([np.cos(theta), np.sin(theta), 0.3])
+  across = speed * np.array([-np.sin(theta), np.cos(theta), 0.0])
+  for v, fwd, side in ((along, speed, 0.0), (across, 0.0, speed)):
+    qpos, qvel = _yawed(world, theta, v)
+    w = np.asarray(envs.sensors.sensor_state(world.layout, qpos, qvel))
+    h = np.asarray(envs.sensors.sensor_state(heading.layout, qpos, qvel))
+    hs = heading.spec
+    np.testing.assert_allclose(
+        [h[hs.index('vel_fwd')], h[hs.index('vel_side')]], [fwd, side],
+        atol=1e-5)
+    np.testing.assert_allclose(w[world.spec.index('vel_x')], v[0], atol=1e-6)
+    # Everything else reads the same in both frames (roll and pitch do not
+    # depend on the yaw).
+    keep = [i for i, n in enumerate(world.spec.names) if n not in swap]
+    np.testing.assert_allclose(h[keep], w[keep], atol=1e-5)
+  # Facing along world x the two frames agree.
+  qpos, qvel = _yawed(world, 0.0, along)
+  np.testing.assert_allclose(
+      envs.sensors.sensor_state(heading.layout, qpos, qvel),
+      envs.sensors.sensor_state(world.layout, qpos, qvel), atol=1e-6)
+
+
+def test_walk_in_the_heading_frame_rewards_vel_fwd():
+  env = envs.make('ant', velocity_frame='heading')
+  s = np.zeros(env.spec.size, np.float32)
+  s[env.spec.index('z')] = env.robot.standing_height
+  s2 = s.copy()
+  s2[env.spec.index('vel_fwd')], s2[env.spec.index('vel_side')] = 1.3, -2.0
+  r, done = envs.reward_and_done(env._task, env.ctx, jnp.asarray(s),
+                                 jnp.zeros(env.action_size), jnp.asarray(s2))
+  assert float(r) == pytest.approx(1.3) and float(done) == 0.0
+  with pytest.raises(KeyError, match='no sensor'):
+    env.spec.index('vel_x')
+
+
+def test_velocity_frame_is_checked():
+  with pytest.raises(ValueError, match='x-z plane'):
+    envs.make('hopper', velocity_frame='heading')
+  with pytest.raises(ValueError, match='velocity_frame must be one of'):
+    envs.make('ant', velocity_frame='body')
+  with pytest.raises(ValueError, match='x-z plane'):
+    envs.get_robot('walker2d').replace(velocity_frame='heading')
+  assert envs.make('hopper', velocity_frame='world').spec == \
+      envs.sensor_spec('hopper')

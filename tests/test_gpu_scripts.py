@@ -86,6 +86,7 @@ def test_transfer_option_flags(tmp_path):
   env = dict(os.environ, O=str(tmp_path / 'o'), OUT=str(tmp_path / 'out'),
              SNAPSHOT_S='0', ROBOTS='hopper', SEED='3', TINY='1',
              OPTIONS='single penalty:--dataset-starts=1.0+--ppo=episode_length=20',
+             FLAGS='--velocity-frame heading',
              PATH=_stub_python(tmp_path, f'echo "$@" >> {calls}'))
   proc = subprocess.run(['bash', str(COMMON.parent / 'transfer.sh')], env=env,
                         capture_output=True, text=True, timeout=60)
@@ -100,6 +101,11 @@ def test_transfer_option_flags(tmp_path):
   assert '--label penalty_dataset_starts_1_0_ppo_episode_length_20' in pen
   assert '--label' not in by_option['single']
   assert all('--seed 3' in ' '.join(r) and '--tiny' in r for r in runs)
+  # FLAGS reach every transfer.py command, the fits' included.
+  every = [line for line in calls.read_text().splitlines()
+           if 'transfer.py' in line and '--summary' not in line]
+  assert len(every) == len(runs) + 2  # + the single and mean fits
+  assert all('--velocity-frame heading' in line for line in every)
 
 
 def test_spec_flags(tmp_path):

@@ -176,6 +176,30 @@ class _Planted:
     return self.base.predict(hidden, action)[0], self.state
 
 
+def test_model_env_reads_the_velocity_frame_off_the_model(dataset):
+  spec = envs.sensor_spec(ROBOT, 'heading')
+  config = SelfModelConfig(hidden_size=16, decoder_layers=(16,)).for_data(
+      ROBOT, spec.names, spec.size, envs.make(ROBOT).action_size)
+  base = SelfModel.create(config, jax.random.PRNGKey(0))
+  planted = np.zeros(spec.size, np.float32)
+  planted[spec.index('z')] = 0.75
+  planted[spec.index('vel_fwd')], planted[spec.index('vel_side')] = 2.0, -1.0
+  env = ModelEnv(_Planted(base, jnp.asarray(planted)), ROBOT, 'walk')
+  assert env.spec == spec and env.real_env.spec == spec
+  assert env.real_env.robot.velocity_frame == 'heading'
+  s = env.reset_from(jnp.asarray(planted))
+  n = env.step(s, jnp.zeros(env.action_size))
+  # The walk pays vel_fwd; the odometry runs along and across the heading.
+  assert float(n.reward) == pytest.approx(2.0)
+  np.testing.assert_allclose(
+      [n.metrics['x_position'] - s.metrics['x_position'],
+       n.metrics['y_position'] - s.metrics['y_position']],
+      [2.0 * env.dt, -1.0 * env.dt], rtol=1e-5)
+  # World-frame data cannot seed a heading-frame model's episodes.
+  with pytest.raises(ValueError, match='reads sensors'):
+    ModelEnv(base, ROBOT, 'walk', dataset=dataset, dataset_starts=0.5)
+
+
 def test_fall_margin_narrows_the_fall_rule_in_the_model_only(model):
   from zsl_jax.policy.model_env import narrowed_fall_rule
   inf = float('inf')

@@ -279,7 +279,9 @@ def _check(ds: Dataset, path: str, robot: str | None) -> None:
     raise ValueError(f'{path} holds {ds.robot} data, not {robot}')
   if ds.robot not in envs.ROBOTS:
     raise ValueError(f'{path} is of unknown robot {ds.robot!r}')
-  spec = envs.sensor_spec(ds.robot)
+  # The names say the velocity frame; a world-frame spec would then list
+  # the heading frame's names as the mismatch to fix.
+  spec = envs.sensor_spec(ds.robot, envs.velocity_frame(ds.sensor_names))
   spec.require(path, ds.robot, ds.sensor_names, 'collect the data again')
   e, t, d = ds.obs.shape
   shapes = {'actions': (e, t, ds.meta['action_size']), 'next_obs': (e, t, d),
@@ -475,7 +477,9 @@ def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
       envs are split over them when there are several and ``num_envs``
       divides by their count (see :mod:`zsl_jax.sharding`), and the data is
       the same as on one device.
-    **env_kwargs: passed to ``envs.make`` (e.g. ``n_frames``).
+    **env_kwargs: passed to ``envs.make`` (e.g. ``n_frames``, or
+      ``velocity_frame='heading'``, whose sensor names the data then carries
+      to the self-model and the policy).
 
   Returns:
     The dataset, with ``E = num_envs`` rows of ``T >= num_steps / E`` steps.
@@ -535,6 +539,7 @@ def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
       'num_envs': int(num_envs), 'steps_per_env': int(steps_per_env),
       'num_tuples': int(num_envs * steps_per_env), 'dt': env.dt,
       'episode_length': env.episode_length, 'n_frames': env.robot.n_frames,
+      'velocity_frame': env.robot.velocity_frame,
       'termination': 'falls and time limit', 'reset_every': reset_every,
       'actions': 'uniform [-1, 1], ' + describe_correlation(
           action_correlation),

@@ -60,6 +60,29 @@ def choice_of(registry: dict, kind: str):
   return parse
 
 
+def add_velocity_frame_arg(p: argparse.ArgumentParser) -> None:
+  """--velocity-frame: the frame of a free base's horizontal velocities."""
+  from zsl_jax import envs
+  p.add_argument('--velocity-frame', choices=envs.VELOCITY_FRAMES,
+                 default=None,
+                 help="ant, humanoid: 'heading' measures the base's "
+                 'horizontal velocity along and across the way it faces '
+                 "(vel_fwd, vel_side, as the paper's PyBullet robots do; "
+                 'the walk then rewards vel_fwd) instead of along world x '
+                 "and y ('world', the default). The self-model and policies "
+                 'read the frame from the data')
+
+
+def env_kwargs_of(args: argparse.Namespace) -> dict:
+  """The ``envs.make`` options the user set (episode length, frame)."""
+  out = {}
+  if getattr(args, 'episode_length', None) is not None:
+    out['episode_length'] = args.episode_length
+  if getattr(args, 'velocity_frame', None) is not None:
+    out['velocity_frame'] = args.velocity_frame
+  return out
+
+
 def register(sub) -> None:
   from zsl_jax import envs
   p = sub.add_parser(
@@ -84,6 +107,7 @@ def register(sub) -> None:
                  'paper; RHO in (0, 1): uniform actions correlated over about '
                  '1 / (1 - RHO) steps, so the data holds sustained pushes too; '
                  'a list such as 0,0.9 deals its values out over the envs')
+  add_velocity_frame_arg(p)
   p.add_argument('--seed', type=int, default=0)
   p.add_argument('--out', required=True, help='output .npz file')
   p.add_argument('--force', action='store_true',
@@ -99,9 +123,7 @@ def run(args) -> int:
     # Refuse before spending minutes collecting.
     raise FileExistsError(f'{out} exists; pass --force to overwrite it')
   num_envs = args.envs or max(1, args.steps // 1000)
-  env_kwargs = {}
-  if args.episode_length is not None:
-    env_kwargs['episode_length'] = args.episode_length
+  env_kwargs = env_kwargs_of(args)
   ds = data.collect(args.robot, args.steps, num_envs=num_envs, seed=args.seed,
                     action_correlation=args.action_correlation,
                     progress=not args.no_progress, **env_kwargs)

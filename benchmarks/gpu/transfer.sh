@@ -11,11 +11,14 @@
 # "+" joins several ("penalty:--dataset-starts=1.0+--ppo=episode_length=20").
 # PPO_SEEDS="11 12" trains each option again with those PPO seeds on the same
 # fitted models (transfer.py --ppo-seed; the table's rows average them).
+# FLAGS go to every transfer.py command, e.g. FLAGS="--velocity-frame heading"
+# (its data, models and default labels are then apart from the world frame's).
 source "$(dirname "$0")/common.sh"
 ROBOTS=${ROBOTS:-hopper halfcheetah ant}
 OPTIONS=${OPTIONS:-single single:--action-correlation=0,0.9 threshold dataset_starts}
 SEED=${SEED:-0}
 X=(--fit-epochs ${FIT_EPOCHS:-40}); [ "${TINY:-0}" = 1 ] && X=(--tiny)
+X+=(${FLAGS:-})
 W=$O/work
 tx() { timeout $(left) python3 $R/benchmarks/transfer.py --work-dir $W --seed $SEED "${X[@]}" "$@"; }
 option() {  # robot spec: the option with PPO's seed SEED, then each of PPO_SEEDS

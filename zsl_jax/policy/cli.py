@@ -191,6 +191,8 @@ def register(sub) -> None:
                  metavar='RHO', help='random actions correlated over ~1 / '
                  '(1 - RHO) steps (see zsl collect); default 0, the paper\'s '
                  'independent draws')
+  from zsl_jax.data_cli import add_velocity_frame_arg
+  add_velocity_frame_arg(p)
   p.add_argument('--episodes', type=positive_int, default=None,
                  help='evaluation episodes per policy')
   p.add_argument('--force', action='store_true',
@@ -391,9 +393,12 @@ def run_pipeline(args) -> int:
   # 1. Random data.
   t = time.perf_counter()
   n_steps = args.data_steps or sizes.data_steps
+  frame = args.velocity_frame or 'world'
+  summary['velocity_frame'] = frame
   ds = data_lib.collect(args.robot, n_steps, num_envs=sizes.data_envs,
                         seed=args.seed, progress=progress,
-                        action_correlation=args.action_correlation)
+                        action_correlation=args.action_correlation,
+                        velocity_frame=frame)
   data_path = ds.save(os.path.join(out, 'data.npz'), force=True)
   timings['collect_s'] = time.perf_counter() - t
   summary['data'] = {'path': data_path, 'num_tuples': ds.num_tuples,

@@ -99,7 +99,10 @@ def _setup(policy, robot: str, task: str, episodes: int, seed: int):
   """The policy, the MJX env, the seed's key and its three draws (resets,
   the policy's rollout, the random floor) and the [E] reset states."""
   policy = _as_policy(policy)
-  env = envs_lib.make(robot, task=task)  # ValueError on unknown robot/task
+  # ValueError on unknown robot/task; the policy's sensor names say the
+  # velocity frame its observations are in.
+  env = envs_lib.make(robot, task=task, velocity_frame=envs_lib.velocity_frame(
+      policy.sensor_names))
   env.spec.require('the policy', policy.robot, policy.sensor_names,
                    'train it again')
   if episodes < 1:

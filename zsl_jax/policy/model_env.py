@@ -94,6 +94,9 @@ class ModelPipelineState:
     position: [3] dead-reckoned base position (x, y from the predicted
       velocities times dt, z as predicted): the model has no absolute x-y
       sensor, and this gives the same ``x_position`` metric as the real env.
+      With heading-frame velocities (``vel_fwd``, ``vel_side``) x and y are
+      the distances along and across the heading (odometry; the model has
+      no yaw to turn them into world axes).
     member: [] int32, the ensemble member stepping this episode
       (``member='episode'``; the last drawn one for 'step'; 0 otherwise).
     steps: [] int32, model steps taken in this episode (0 right after a
@@ -274,8 +277,12 @@ class ModelEnv(brax_base.Env):
     if not 0.0 <= dataset_starts <= 1.0:
       raise ValueError(f'dataset_starts must be in [0, 1], got '
                        f'{dataset_starts}')
-    self._real = envs_lib.make(robot if isinstance(robot, str) else robot.name,
-                               task=task, n_frames=n_frames)
+    # The model's sensor names say its velocity frame; the real env (reset
+    # draws, dt, the task's rule) must measure in the same one.
+    self._real = envs_lib.make(
+        robot if isinstance(robot, str) else robot.name, task=task,
+        n_frames=n_frames, velocity_frame=envs_lib.velocity_frame(
+            self_model.config.sensor_names))
     self.robot = self._real.robot
     self.spec = self._real.spec
     self.fall_margin = check_fall_margin(fall_margin)
@@ -318,8 +325,9 @@ class ModelEnv(brax_base.Env):
                        member != 'mean') or dataset_starts > 0
     z_index = self.spec.index('z')
     self._z = z_index
-    self._vx = self.spec.index('vel_x')
-    self._vy = self.spec.index('vel_y') if self.spec.has('vel_y') else None
+    self._vx = self.spec.index(self.spec.forward)
+    lateral = self.spec.lateral
+    self._vy = None if lateral is None else self.spec.index(lateral)
 
   # -- brax Env contract ------------------------------------------------------
   @property

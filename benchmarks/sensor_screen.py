@@ -75,8 +75,8 @@ def install_extra_sensors(robot: str) -> None:
   if mjx_env._load_model.cache_info().currsize:
     raise RuntimeError('an env was built before the sensors were patched')
 
-  def patched_layout(name, planar, mj_model):
-    layout = make_layout(name, planar, mj_model)
+  def patched_layout(name, planar, mj_model, velocity_frame='world'):
+    layout = make_layout(name, planar, mj_model, velocity_frame)
     if name != robot:
       return layout
     if planar:

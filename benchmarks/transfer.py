@@ -555,8 +555,9 @@ def _settings(record: dict[str, Any]) -> dict[str, Any]:
               (record.get('ppo_config') or {}).items() if k != 'seed'})
   if fit.get('model_config'):  # through from_dict: newer fields' defaults
     from zsl_jax.selfmodel import SelfModelConfig
+    # (sensor names follow from the robot and the velocity frame above)
     out.update({f'model.{k}': v for k, v in SelfModelConfig.from_dict(
-        fit['model_config']).to_dict().items()})
+        fit['model_config']).to_dict().items() if k != 'sensor_names'})
   out.update({f'fit.{k}': v for k, v in
               (fit.get('fit_config') or {}).items() if k != 'seed'})
   return out

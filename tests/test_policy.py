@@ -200,6 +200,21 @@ def test_model_env_reads_the_velocity_frame_off_the_model(dataset):
     ModelEnv(base, ROBOT, 'walk', dataset=dataset, dataset_starts=0.5)
 
 
+def test_evaluation_measures_in_the_policy_s_velocity_frame():
+  import importlib
+  from zsl_jax.policy.train import Policy
+  # The module, not the package's `evaluate` function of the same name.
+  evaluate_lib = importlib.import_module('zsl_jax.policy.evaluate')
+  for frame, forward in (('heading', 'vel_fwd'), ('world', 'vel_x')):
+    spec = envs.sensor_spec(ROBOT, frame)
+    policy = Policy(params=None, apply=lambda p, o, r, d: jnp.zeros(8),
+                    robot=ROBOT, task='walk', sensor_names=spec.names)
+    _, env, _, _, state0 = evaluate_lib._setup(policy, ROBOT, 'walk', 2, 0)
+    # The MJX env reads the frame off the policy's sensor names.
+    assert env.spec == spec and env.spec.forward == forward
+    assert state0.obs.shape == (2, spec.size)
+
+
 def test_fall_margin_narrows_the_fall_rule_in_the_model_only(model):
   from zsl_jax.policy.model_env import narrowed_fall_rule
   inf = float('inf')

@@ -31,6 +31,9 @@ in the training losses (``FitConfig.column_weights``); ``--weight-decay``
 regularises the fit (AdamW). One JSON per (variant, seed, rows) in
 --work-dir; CPU is enough (about 150 s an epoch on 2 cores). Humanoid's
 random episodes are shorter than 100 steps: give it ``--seq-len 25``.
+``--velocity-frame heading`` collects the base's horizontal velocity along
+the heading (``vel_fwd``, ``vel_side``; the table's forward velocity is then
+``vel_fwd``), in a data file of its own.
 
   python benchmarks/sensor_screen.py --variant paper --fit-epochs 8
   python benchmarks/sensor_screen.py --variant gyro --fit-epochs 8
@@ -116,13 +119,15 @@ def run(args) -> dict[str, Any]:
 
   rows, steps = ((TINY['rows'], TINY['steps']) if args.tiny
                  else (args.rows, 1000))
-  tag = f'{args.robot}_r{rows}x{steps}_d{args.data_seed}'
+  tag = (f'{args.robot}_r{rows}x{steps}_d{args.data_seed}' +
+         ('_heading' if args.velocity_frame == 'heading' else ''))
   os.makedirs(args.work_dir, exist_ok=True)
   path = os.path.join(args.work_dir, f'data_{tag}.npz')
   if not os.path.exists(path):
     t0 = time.perf_counter()
     ds = data_lib.collect(args.robot, rows * steps, num_envs=rows,
-                          seed=args.data_seed, progress=args.progress)
+                          seed=args.data_seed, progress=args.progress,
+                          velocity_frame=args.velocity_frame)
     ds.save(path, force=True)
     print(f'collected {ds.num_tuples:,} tuples in '
           f'{time.perf_counter() - t0:.0f} s -> {path}', file=sys.stderr)
@@ -177,6 +182,7 @@ def run(args) -> dict[str, Any]:
         'base': {h: {n: per_dim[h][n] for n in base} for h in per_dim}}
   result = {'kind': 'sensor_screen', 'robot': args.robot,
             'variant': args.variant, 'seed': args.seed, 'rows': rows,
+            'velocity_frame': args.velocity_frame,
             'monitor': args.monitor, 'base_weight': args.base_weight,
             'fit_epochs': epochs, 'weight_decay': args.weight_decay,
             'seq_len': int(fit_cfg.seq_len),
@@ -194,12 +200,14 @@ def run(args) -> dict[str, Any]:
 
 
 def table(results: list[dict[str, Any]]) -> str:
-  """Markdown: the paper's columns at SHOWN steps, then vel_x and pitch."""
+  """Markdown: the paper's columns at SHOWN steps, then the forward
+  velocity (vel_x, or vel_fwd in the heading's frame) and pitch."""
   shown = [h for h in SHOWN if all(str(h) in r['scores']['model']
                                    ['paper_columns'] for r in results)]
   head = '/'.join(str(h) for h in shown)
   lines = [f'| robot | variant | train tuples | window n | fit seed | best '
-           f'epoch | paper columns at {head} | vel_x at {head} | pitch at '
+           f'epoch | paper columns at {head} | forward velocity at {head} | '
+           f'pitch at '
            f'{head} |', '|---|---|---:|---:|---:|---:|---|---|---|']
   for r in sorted(results, key=lambda r: (r['robot'], r['rows'],
                                           r.get('seq_len', 100),
@@ -209,14 +217,19 @@ def table(results: list[dict[str, Any]]) -> str:
       s = r['scores'][k]
       cols = ', '.join(f'{s["paper_columns"][str(h)]:.3f}' for h in shown)
       dims = [', '.join(f'{s["base"][str(h)].get(n, float("nan")):.3f}'
-                        for h in shown) for n in ('vel_x', 'pitch')]
-      label = r['variant'] + _fit_label(r)
+                        for h in shown) for n in (_forward(r), 'pitch')]
+      label = r['variant'] + _fit_label(r) + (
+          ' (heading frame)' if _forward(r) == 'vel_fwd' else '')
       label = label if k == 'model' else f'{label}: {k}'
       lines.append(f'| {r["robot"]} | {label} | {r["train_tuples"]:,} | '
                    f'{r.get("seq_len", 100)} | {r["seed"]} | '
                    f'{r["fit"]["best_epoch"]} | {cols} | '
                    f'{dims[0]} | {dims[1]} |')
   return '\n'.join(lines)
+
+
+def _forward(r: dict[str, Any]) -> str:
+  return 'vel_fwd' if r.get('velocity_frame') == 'heading' else 'vel_x'
 
 
 def _fit_label(r: dict[str, Any]) -> str:
@@ -262,6 +275,10 @@ def parse(argv=None) -> argparse.Namespace:
                  '(a joint column: 1)')
   p.add_argument('--weight-decay', type=float, default=0.0,
                  help='AdamW weight decay of the fit (0: Adam, the default)')
+  p.add_argument('--velocity-frame', choices=('world', 'heading'),
+                 default='world', help="the base's horizontal velocity in "
+                 "world axes or along the heading (zsl collect "
+                 "--velocity-frame); the data's file name carries '_heading'")
   p.add_argument('--work-dir', default='runs/sensor_screen')
   p.add_argument('--summary', nargs='+', default=None, metavar='DIR')
   p.add_argument('--out', default=None, help='--summary: the table here')

@@ -527,6 +527,13 @@ def test_sensor_screen_adds_imu_columns(tmp_path):
            '0.5)')
   assert f'| ant | {label} | 1,200 | 10 | 1 |' in text
   assert f'| ant | {label}: stays |' in text
+  # A heading-frame record tables its forward velocity, vel_fwd.
+  h = json.loads(json.dumps(r).replace('"vel_x"', '"vel_fwd"'))
+  h['velocity_frame'] = 'heading'
+  fwd = h['scores']['model']['base']['1']['vel_fwd']
+  text = screen.table([h])
+  assert f'| ant | {label} (heading frame) | 1,200 |' in text
+  assert f'{fwd:.3f}' in text.splitlines()[2].split('|')[8]
   # Patching after an env is built would leave that env's layout stale.
   envs.make('hopper')
   with pytest.raises(RuntimeError, match='before the sensors'):

@@ -91,8 +91,7 @@ def install_extra_sensors(robot: str) -> None:
     s = sensor_state(layout, qpos, qvel)
     if layout.spec.robot != robot:
       return s
-    w, x, y, z = qpos[3], qpos[4], qpos[5], qpos[6]
-    yaw = jnp.arctan2(2 * (w * z + x * y), 1 - 2 * (y * y + z * z))
+    yaw = sensors.yaw(qpos[3:7])
     # qvel[3:6]: a free joint's angular velocity, in the body frame.
     return jnp.concatenate([s, qvel[3:6],
                             jnp.stack([jnp.sin(yaw), jnp.cos(yaw)])])

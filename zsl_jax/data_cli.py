@@ -73,16 +73,6 @@ def add_velocity_frame_arg(p: argparse.ArgumentParser) -> None:
                  'read the frame from the data')
 
 
-def env_kwargs_of(args: argparse.Namespace) -> dict:
-  """The ``envs.make`` options the user set (episode length, frame)."""
-  out = {}
-  if getattr(args, 'episode_length', None) is not None:
-    out['episode_length'] = args.episode_length
-  if getattr(args, 'velocity_frame', None) is not None:
-    out['velocity_frame'] = args.velocity_frame
-  return out
-
-
 def register(sub) -> None:
   from zsl_jax import envs
   p = sub.add_parser(
@@ -123,10 +113,12 @@ def run(args) -> int:
     # Refuse before spending minutes collecting.
     raise FileExistsError(f'{out} exists; pass --force to overwrite it')
   num_envs = args.envs or max(1, args.steps // 1000)
-  env_kwargs = env_kwargs_of(args)
+  # None keeps the robot's own episode length and frame (RobotEnv's rule).
   ds = data.collect(args.robot, args.steps, num_envs=num_envs, seed=args.seed,
                     action_correlation=args.action_correlation,
-                    progress=not args.no_progress, **env_kwargs)
+                    progress=not args.no_progress,
+                    episode_length=args.episode_length,
+                    velocity_frame=args.velocity_frame)
   path = ds.save(out, force=args.force)
   size_mb = os.path.getsize(path) / 2**20
   print(f'{args.robot}: {ds.num_tuples:,} transitions in {ds.num_envs} envs x '

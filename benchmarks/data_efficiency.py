@@ -43,9 +43,20 @@ factor compares like with like. A variant's file name and table row carry
 its label (``--label``, by default built from the options set:
 ``..._s0_k5_penalty10_starts1_ep20.json``); the paper's method has none.
 
+**The velocity frame** (``--velocity-frame heading``, ant and humanoid):
+the base's horizontal velocity along and across its heading, as the paper's
+PyBullet robots measure it, instead of along world x and y. It changes the
+sensor state and the walk's reward (``vel_fwd``), so it applies to both
+kinds of run and ``summarize.py`` compares a run only with baselines of its
+own frame; its files carry ``_heading`` after the task
+(``model_ant_walk_heading_n1000_s0.json``, ``baseline_ant_walk_heading_s0
+.json``).
+
   python benchmarks/data_efficiency.py --robot hopper --tuples 1000 --seed 0
   python benchmarks/data_efficiency.py --robot hopper --baseline --seed 0
   python benchmarks/data_efficiency.py --tiny --out-dir /tmp/de   # CPU smoke
+  python benchmarks/data_efficiency.py --robot ant --tuples 1000 \
+      --velocity-frame heading   # and --baseline --velocity-frame heading
   python benchmarks/data_efficiency.py --robot halfcheetah --tuples 100000 \
       --members 5 --disagreement-penalty 10 --dataset-starts 1.0 \
       --ppo episode_length=20 --fit-epochs 12   # the MOPO-style setting
@@ -176,7 +187,8 @@ def fit_progress(epoch: int, metrics: dict[str, Any]) -> None:
 
 def fit_model(robot: str, tuples: int, seed: int, tiny: bool,
               fit_epochs: int | None = None, work_dir: str | None = None,
-              members: int = 1) -> tuple[Any, dict[str, Any], Any]:
+              members: int = 1, velocity_frame: str = 'world'
+              ) -> tuple[Any, dict[str, Any], Any]:
   """Collects random data and fits a self-model (or an ensemble).
 
   ``fit_epochs`` caps the fit's epochs (``FitConfig.max_epochs``, 200 by
@@ -185,6 +197,8 @@ def fit_model(robot: str, tuples: int, seed: int, tiny: bool,
   (``selfmodel/``): the same call again reloads the data and resumes the
   fit where it stopped (a CPU fit of GRU-256 takes an hour or more).
   ``members`` > 1 fits that many together (``fit_ensemble``).
+  ``velocity_frame``: the frame of a free base's horizontal velocities in
+  the data (``envs.make``'s), so of the model and its policies.
 
   Returns:
     (the SelfModel or EnsembleModel, a JSON record: tuple counts, seconds,
@@ -202,10 +216,17 @@ def fit_model(robot: str, tuples: int, seed: int, tiny: bool,
   if data_path and os.path.exists(data_path):
     # Reloaded: the collect's cost is the first call's, kept in the file.
     ds = data_lib.load(data_path, robot=robot)
+    from zsl_jax import envs
+    kept = envs.velocity_frame(ds.sensor_names)
+    if kept != velocity_frame:
+      # A --work-dir of another command: its data would fit another model.
+      raise ValueError(f'{data_path} holds {kept}-frame data, not '
+                       f'{velocity_frame}: use another --work-dir')
     collect_s = float(ds.meta['collect_wall_s'])
   else:
     ds = data_lib.collect(robot, (train_rows + val_rows) * steps,
-                          num_envs=train_rows + val_rows, seed=seed)
+                          num_envs=train_rows + val_rows, seed=seed,
+                          velocity_frame=velocity_frame)
     collect_s = time.perf_counter() - t0  # with the env's build and compile
     if data_path:
       os.makedirs(work_dir, exist_ok=True)
@@ -247,6 +268,7 @@ def fit_model(robot: str, tuples: int, seed: int, tiny: bool,
       'best_epoch': np.asarray(hist['best_epoch']).tolist(),
       'best_val': finite(best_val.mean()), 'stop_reason': hist['stop_reason'],
       'fit_resumed_from': hist.get('resumed_from'), 'members': int(members),
+      'velocity_frame': velocity_frame,
       'model_config': model.config.to_dict(), 'fit_config': fit_cfg.to_dict()}
   if members > 1:
     record['best_val_members'] = [finite(v) for v in best_val]
@@ -340,17 +362,21 @@ def run_model_config(robot: str, task: str, tuples: int, seed: int,
                      tiny: bool = False, episodes: int | None = None,
                      fit_epochs: int | None = None,
                      work_dir: str | None = None,
-                     variant: Variant = Variant()) -> dict[str, Any]:
+                     variant: Variant = Variant(),
+                     velocity_frame: str = 'world') -> dict[str, Any]:
   """collect -> fit -> PPO in the model -> MJX return; a JSON record.
 
   ``work_dir``: see :func:`fit_model` (a cut-off run resumes its fit).
   ``variant``: the ensemble, ModelEnv options and PPO overrides to use.
+  ``velocity_frame``: the data's (see :func:`fit_model`); the model env and
+  the MJX check read it from the model's and the policy's sensor names.
   """
   from zsl_jax.policy.evaluate import evaluate, json_summary
   from zsl_jax.policy.model_env import ModelEnv
   from zsl_jax.policy.train import train_policy
   model, rec, train = fit_model(robot, tuples, seed, tiny, fit_epochs,
-                                work_dir, members=variant.members)
+                                work_dir, members=variant.members,
+                                velocity_frame=velocity_frame)
   ppo = model_ppo_config(robot, seed, tiny, variant.ppo_overrides)
   options = dict(variant.env_options)
   env = ModelEnv(model, robot, task, dataset=train, **options)
@@ -394,7 +420,8 @@ def early_config(ppo, early_steps: int):
 
 def run_baseline(robot: str, task: str, seed: int, tiny: bool = False,
                  real_steps: int | None = None,
-                 early_steps: int | None = None) -> dict[str, Any]:
+                 early_steps: int | None = None,
+                 velocity_frame: str = 'world') -> dict[str, Any]:
   """PPO on the real MJX env; its learning curve in real steps.
 
   The long run evaluates every ``real_steps / 40`` steps (26,624 at 1M),
@@ -404,15 +431,18 @@ def run_baseline(robot: str, task: str, seed: int, tiny: bool = False,
   after every PPO update (2,048 real steps) and recorded as
   ``early_curve``; ``summarize.py`` reads the curve from it up to its end
   and from the long run beyond. Both runs' real steps are the baseline's;
-  neither is the model-trained run's.
+  neither is the model-trained run's. ``velocity_frame`` is the env's (the
+  walk rewards ``vel_fwd`` in the heading frame): the model-trained runs it
+  is compared with must share it.
   """
   from zsl_jax import envs
   ppo = baseline_ppo_config(robot, seed, tiny, real_steps)
-  env = envs.make(robot, task=task)
+  env = envs.make(robot, task=task, velocity_frame=velocity_frame)
   rows, _, wall = train_until(env, ppo, None,
                               ppo_progress('on MJX (baseline)'))
   result = {'kind': 'baseline', 'robot': robot, 'task': task,
             'seed': int(seed), 'tiny': bool(tiny), 'wall_s': wall,
+            'velocity_frame': velocity_frame,
             'real_steps': int(rows[-1]['step']) if rows else 0,
             'eval_episodes': ppo.num_eval_envs,
             'eval_episode_length': ppo.episode_length,
@@ -441,17 +471,23 @@ def add_early_curve(result: dict[str, Any], early_steps: int
   """
   from zsl_jax import envs
   from zsl_jax.policy.config import PPOConfig
-  env = envs.make(result['robot'], task=result['task'])
+  env = envs.make(result['robot'], task=result['task'],
+                  velocity_frame=result.get('velocity_frame', 'world'))
   return dict(result, **run_early(
       env, PPOConfig.from_json(result['ppo_config']), early_steps))
 
 
 def out_path(out_dir: str, kind: str, robot: str, task: str, seed: int,
-             tuples: int | None = None, variant: str = '') -> str:
+             tuples: int | None = None, variant: str = '',
+             velocity_frame: str = 'world') -> str:
+  """The result file of a configuration; the world frame's names carry no
+  frame (they are the files of every run before the option existed)."""
+  where = f'{robot}_{task}' + ('' if velocity_frame == 'world'
+                               else f'_{velocity_frame}')
   if kind == 'baseline':
-    name = f'baseline_{robot}_{task}_s{seed}.json'
+    name = f'baseline_{where}_s{seed}.json'
   else:
-    name = (f'model_{robot}_{task}_n{tuples}_s{seed}'
+    name = (f'model_{where}_n{tuples}_s{seed}'
             f'{"_" + variant if variant else ""}.json')
   return os.path.join(out_dir, name)
 
@@ -497,6 +533,25 @@ def variant_of(p: argparse.ArgumentParser, args) -> Variant:
   return v
 
 
+def add_frame_arg(p: argparse.ArgumentParser) -> None:
+  """--velocity-frame, for both kinds of run (``zsl collect``'s flag)."""
+  from zsl_jax.data_cli import add_velocity_frame_arg
+  add_velocity_frame_arg(p)
+
+
+def frame_of(p: argparse.ArgumentParser, args) -> str:
+  """The frame the flag names ('world' when unset); a parser error for a
+  robot that has no such frame (a planar base has no heading)."""
+  from zsl_jax import envs
+  frame = args.velocity_frame or 'world'
+  if frame != 'world':
+    try:
+      envs.get_robot(args.robot).replace(velocity_frame=frame)
+    except ValueError as e:
+      p.error(f'--velocity-frame {frame}: {e}')
+  return frame
+
+
 def parse(argv=None) -> argparse.Namespace:
   p = argparse.ArgumentParser(description=__doc__,
                               formatter_class=argparse.RawTextHelpFormatter)
@@ -527,8 +582,10 @@ def parse(argv=None) -> argparse.Namespace:
                  'once the result is written)')
   p.add_argument('--force', action='store_true', help='redo an existing file')
   p.add_argument('--tiny', action='store_true', help='CPU smoke sizes')
+  add_frame_arg(p)
   add_variant_args(p)
   args = p.parse_args(argv)
+  args.velocity_frame = frame_of(p, args)
   args.variant = variant_of(p, args)
   if args.baseline and args.variant != Variant():
     p.error('the variant flags (--members, ModelEnv\'s options, --ppo, '
@@ -558,7 +615,7 @@ def main(argv=None) -> dict[str, Any]:
   use_compilation_cache()
   kind = 'baseline' if args.baseline else 'model'
   path = out_path(args.out_dir, kind, args.robot, args.task, args.seed,
-                  args.tuples, args.variant.label)
+                  args.tuples, args.variant.label, args.velocity_frame)
   if os.path.exists(path) and not args.force:
     with open(path) as f:
       result = json.load(f)
@@ -588,13 +645,15 @@ def main(argv=None) -> dict[str, Any]:
     # during the early run keeps it, and the same command then adds only
     # the early run (the branch above).
     result = run_baseline(args.robot, args.task, args.seed, args.tiny,
-                          args.real_steps, early_steps=0)
+                          args.real_steps, early_steps=0,
+                          velocity_frame=args.velocity_frame)
   else:
     work = args.work_dir or os.path.join(
         args.out_dir, 'work', os.path.basename(path)[:-len('.json')])
     result = run_model_config(args.robot, args.task, args.tuples, args.seed,
                               args.tiny, args.episodes, args.fit_epochs,
-                              work_dir=work, variant=args.variant)
+                              work_dir=work, variant=args.variant,
+                              velocity_frame=args.velocity_frame)
   result.update(total_s=time.perf_counter() - t0, **where_run(),
                 versions=data_lib.versions())
   write_json(path, result)

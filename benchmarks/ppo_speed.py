@@ -51,7 +51,9 @@ report the real steps they used, and real PPO's step-0 return says whether
 its untrained policy already scored the target. The model pipeline takes
 ``data_efficiency.py``'s variant flags (an ensemble, ModelEnv's options,
 ``--ppo`` overrides of the PPO in the model); real PPO keeps the robot's
-settings.
+settings. ``--velocity-frame heading`` (ant, humanoid) measures the base's
+velocity along its heading in the real env, the data and so the model (a
+trained ``--model`` brings its own frame).
 
   python benchmarks/ppo_speed.py --robot hopper --num-envs 256,1024,4096,16384
   python benchmarks/ppo_speed.py --robot ant --num-envs 4096 --steps 50000000 \
@@ -145,11 +147,13 @@ def nudge(x: jax.Array, action: jax.Array) -> jax.Array:
   return 0.99 * x + 0.01 * jnp.resize(action, x.shape)
 
 
-def stand_in_model(robot: str, hidden: int, seed: int = 0):
-  """A random-weight self-model of a robot (GRU ``hidden``, decoder hidden)."""
+def stand_in_model(robot: str, hidden: int, seed: int = 0,
+                   velocity_frame: str = 'world'):
+  """A random-weight self-model of a robot (GRU ``hidden``, decoder hidden)
+  on its sensor state in ``velocity_frame``."""
   from zsl_jax import envs
   from zsl_jax.selfmodel import SelfModel, SelfModelConfig
-  env = envs.make(robot)
+  env = envs.make(robot, velocity_frame=velocity_frame)
   cfg = SelfModelConfig(hidden_size=hidden, decoder_layers=(hidden,)).for_data(
       robot, env.spec.names, env.observation_size, env.action_size)
   return SelfModel.create(cfg, jax.random.PRNGKey(seed))
@@ -334,10 +338,15 @@ def bench_speed(args, save=lambda rows: None) -> list[dict[str, Any]]:
   if args.model:
     model, model_desc = SelfModel.load(args.model), f'trained: {args.model}'
   else:
-    model = stand_in_model(args.robot, args.hidden, args.seed)
+    model = stand_in_model(args.robot, args.hidden, args.seed,
+                           args.velocity_frame)
     model_desc = (f'random-weight GRU-{args.hidden} stand-in '
                   '(SelfModel.create), not a trained model')
-  real = envs.make(args.robot, task=args.task)
+  # A trained model's frame is in its sensor names (the flag is for the
+  # stand-in); the real env then measures what the model predicts.
+  frame = (envs.velocity_frame(model.config.sensor_names) if args.model
+           else args.velocity_frame)
+  real = envs.make(args.robot, task=args.task, velocity_frame=frame)
   variants = env_variants(model, args.robot, args.task, real)
   rows = []
   for n in [int(x) for x in args.num_envs.split(',') if x]:
@@ -399,7 +408,8 @@ def bench_pipeline(args) -> dict[str, Any]:
   # wall-clock is the three stages', not the check's.
   rec = de.run_model_config(args.robot, args.task, args.tuples, args.seed,
                             args.tiny, fit_epochs=args.fit_epochs,
-                            variant=args.variant)
+                            variant=args.variant,
+                            velocity_frame=args.velocity_frame)
   target = rec['mjx_return']
   # Real PPO: the robot's own settings (not the variant's overrides, e.g.
   # short model episodes), evaluated by brax on the check's episode length.
@@ -408,7 +418,8 @@ def bench_pipeline(args) -> dict[str, Any]:
       de.TINY['real_steps'] if args.tiny else 10 * rec['model_steps']),
       num_evals=args.real_evals)
   rows, reached, real_wall = de.train_until(
-      envs.make(args.robot, task=args.task), real_cfg, target)
+      envs.make(args.robot, task=args.task,
+                velocity_frame=args.velocity_frame), real_cfg, target)
   fit = {k: v for k, v in rec.items() if k not in (
       'model_curve', 'eval', 'ppo_config')}
   return {
@@ -468,8 +479,10 @@ def parse(argv=None) -> argparse.Namespace:
                  'early stopping)')
   p.add_argument('--tiny', action='store_true', help='CPU smoke sizes')
   p.add_argument('--out', default=None, help='JSON output file')
+  de.add_frame_arg(p)  # the real env's, the data's and so the model's
   de.add_variant_args(p)  # the model pipeline's ensemble and options
   args = p.parse_args(argv)
+  args.velocity_frame = de.frame_of(p, args)
   args.variant = de.variant_of(p, args)
   if not args.pipeline:
     if args.variant != de.Variant() or args.fit_epochs:
@@ -492,6 +505,7 @@ def main(argv=None) -> dict[str, Any]:
   from zsl_jax import data as data_lib
   result: dict[str, Any] = {
       'robot': args.robot, 'task': args.task, 'tiny': bool(args.tiny),
+      'velocity_frame': args.velocity_frame,
       **data_lib.where_run(), 'versions': data_lib.versions()}
   if args.pipeline:
     result['pipeline'] = r = bench_pipeline(args)

@@ -16,7 +16,10 @@ curve's first step (usually 0). The table gives mean and standard deviation
 over seeds beside the paper's factors, and a plot shows the baseline curves
 with the model-trained returns as horizontal lines. Runs of a variant
 (``data_efficiency.py --members 5 --disagreement-penalty 10 ...``) get rows
-of their own, under their label, beside the paper's method's.
+of their own, under their label, beside the paper's method's. Runs in the
+heading's velocity frame (``--velocity-frame heading``) are measured against
+baselines of that frame only (the walk rewards another velocity there), in
+rows and plots of their own ("ant (heading)").
 
   python benchmarks/summarize.py runs/data_efficiency --out table.md \\
       --plot data_efficiency.png
@@ -42,6 +45,16 @@ PAPER = {
     'humanoid': {1_000: 526.0, 10_000: 33.9, 100_000: 10.0},
 }
 SIZES = (1_000, 10_000, 100_000)
+
+
+def frame_of(d: dict) -> str:
+  """A run's velocity frame ('world' in files written before the option)."""
+  return d.get('velocity_frame') or 'world'
+
+
+def robot_name(robot: str, frame: str) -> str:
+  """The table's and plot's name of a robot in a frame: 'ant (heading)'."""
+  return robot if frame == 'world' else f'{robot} ({frame})'
 
 
 def load(paths: list[str]) -> tuple[list[dict], list[dict]]:
@@ -128,15 +141,17 @@ def steps_to_reach(steps: np.ndarray, returns: np.ndarray,
 
 
 def factors(models: list[dict], baselines: list[dict]) -> list[dict]:
-  """One row per model-trained run: its factor against its robot's curve."""
+  """One row per model-trained run: its factor against the curve of its
+  robot, task and velocity frame."""
   by_robot = defaultdict(list)
   for b in baselines:
-    by_robot[(b['robot'], b['task'])].append(b)
+    by_robot[(b['robot'], b['task'], frame_of(b))].append(b)
   out = []
   for m in models:
-    bs = by_robot.get((m['robot'], m['task']))
+    bs = by_robot.get((m['robot'], m['task'], frame_of(m)))
     row = {k: m[k] for k in ('robot', 'task', 'tuples', 'seed', 'mjx_return',
                              'real_tuples')}
+    row['velocity_frame'] = frame_of(m)
     row['variant'] = m.get('variant') or ''  # '': the paper's method
     if not bs:
       row.update(factor=None, reached=None, baseline_steps=None)
@@ -167,16 +182,19 @@ def variant_name(variant: str) -> str:
 
 
 def table(rows: list[dict]) -> tuple[str, list[dict]]:
-  """The markdown table (robot x variant x size) and its cells.
+  """The markdown table (robot and frame x variant x size) and its cells.
 
   The variant column appears once a variant's run is there; the paper's
-  method's rows come first, as "self-model".
+  method's rows come first, as "self-model"; a robot's heading-frame rows
+  follow its world-frame ones.
   """
   cells = defaultdict(list)
   for r in rows:
-    cells[(r['robot'], r.get('variant', ''), r['tuples'])].append(r)
-  robots = sorted({r['robot'] for r in rows},
-                  key=lambda x: (list(PAPER).index(x) if x in PAPER else 99, x))
+    cells[(r['robot'], frame_of(r), r.get('variant', ''), r['tuples'])
+          ].append(r)
+  robots = sorted({(r['robot'], frame_of(r)) for r in rows},
+                  key=lambda x: (list(PAPER).index(x[0]) if x[0] in PAPER
+                                 else 99, x[0], x[1] != 'world', x[1]))
   variants = sorted({r.get('variant', '') for r in rows})
   named = variants != ['']
   sizes = sorted({r['tuples'] for r in rows} | set(SIZES))
@@ -184,16 +202,17 @@ def table(rows: list[dict]) -> tuple[str, list[dict]]:
            'MJX return | factor | paper |',
            '|---|' + ('---|' if named else '') + '---:|---:|---:|---:|---:|']
   out = []
-  for robot, variant, n in ((r, v, n) for r in robots for v in variants
-                            for n in sizes):
-    rs = cells.get((robot, variant, n))
+  for (robot, frame), variant, n in ((r, v, n) for r in robots
+                                     for v in variants for n in sizes):
+    rs = cells.get((robot, frame, variant, n))
     paper = PAPER.get(robot, {}).get(n)
     if not rs:
       continue
     f = [r['factor'] for r in rs if r['factor'] is not None]
     ret = [r['mjx_return'] for r in rs]
     bound = any(r['reached'] is False for r in rs)
-    cell = {'robot': robot, 'variant': variant, 'tuples': n,
+    cell = {'robot': robot, 'velocity_frame': frame, 'variant': variant,
+            'tuples': n,
             'seeds': len(rs),
             'return_mean': float(np.mean(ret)),
             'factor_mean': float(np.mean(f)) if f else None,
@@ -203,7 +222,7 @@ def table(rows: list[dict]) -> tuple[str, list[dict]]:
     fs = ('n/a (no baseline)' if not f else
           f'{">" if bound else ""}{spread(f, ".3g")}')
     warn = ' (<3 seeds)' if len(rs) < 3 else ''
-    lines.append(f'| {robot} | '
+    lines.append(f'| {robot_name(robot, frame)} | '
                  + (f'{variant_name(variant)} | ' if named else '')
                  + f'{n:,} | {len(rs)}{warn} | '
                  f'{spread(ret, ".4g")} | {fs} | '
@@ -215,23 +234,24 @@ def plot(models: list[dict], baselines: list[dict], path: str) -> str:
   import matplotlib
   matplotlib.use('Agg')
   import matplotlib.pyplot as plt
-  robots = sorted({b['robot'] for b in baselines} | {m['robot'] for m in models})
+  # A panel per robot and velocity frame, each run on its own frame's.
+  robots = sorted({(b['robot'], frame_of(b)) for b in baselines}
+                  | {(m['robot'], frame_of(m)) for m in models})
   fig, axes = plt.subplots(1, max(len(robots), 1),
                            figsize=(5 * max(len(robots), 1), 4), squeeze=False)
-  for ax, robot in zip(axes[0], robots):
-    for b in baselines:
-      if b['robot'] == robot:
-        ax.plot(*baseline_curve(b), color='0.6', lw=1)
-    bs = [b for b in baselines if b['robot'] == robot]
+  for ax, (robot, frame) in zip(axes[0], robots):
+    bs = [b for b in baselines if (b['robot'], frame_of(b)) == (robot, frame)]
+    ms = [m for m in models if (m['robot'], frame_of(m)) == (robot, frame)]
+    for b in bs:
+      ax.plot(*baseline_curve(b), color='0.6', lw=1)
     if bs:
       s, r = mean_curve(bs)
       ax.plot(s, r, color='k', lw=2, label=f'real-env PPO ({seeds(len(bs))})')
-    groups = sorted({(m.get('variant') or '', m['tuples']) for m in models
-                     if m['robot'] == robot})
+    groups = sorted({(m.get('variant') or '', m['tuples']) for m in ms})
     styles = {v: ls for v, ls in zip(sorted({v for v, _ in groups}),
                                      ('--', ':', '-.', (0, (5, 1))) * 8)}
     for i, (variant, n) in enumerate(groups):
-      runs = [m for m in models if m['robot'] == robot and m['tuples'] == n
+      runs = [m for m in ms if m['tuples'] == n
               and (m.get('variant') or '') == variant]
       ret = np.mean([m['mjx_return'] for m in runs])
       ax.axhline(ret, color=f'C{i}', ls=styles[variant],
@@ -240,7 +260,7 @@ def plot(models: list[dict], baselines: list[dict], path: str) -> str:
       # Where the self-model's own real data ends, on the same axis.
       ax.plot(np.mean([m['real_tuples'] for m in runs]), ret, 'o',
               color=f'C{i}')
-    ax.set_title(robot)
+    ax.set_title(robot_name(robot, frame))
     # symlog: the start, where model-trained returns are met, and the
     # 1,000,000-step end both stay readable.
     ax.set_xscale('symlog', linthresh=1000)
@@ -265,20 +285,22 @@ def provenance(models: list[dict], baselines: list[dict]) -> str:
   so rather than hide it.
   """
   lines = []
-  for b in sorted(baselines, key=lambda b: (b['robot'], b['task'], b['seed'])):
+  def what(d):  # 'ant/walk', 'ant (heading)/walk'
+    return f'{robot_name(d["robot"], frame_of(d))}/{d["task"]}'
+  for b in sorted(baselines, key=lambda b: (b['robot'], frame_of(b),
+                                            b['task'], b['seed'])):
     where = f'long run on {b.get("device", "?")}'
     if b.get('early_curve'):
       where += f', early run on {b.get("early_device", b.get("device", "?"))}'
-    lines.append(f'- baseline {b["robot"]}/{b["task"]} seed {b["seed"]}: '
-                 f'{where}')
+    lines.append(f'- baseline {what(b)} seed {b["seed"]}: {where}')
   runs = defaultdict(list)
   for m in models:
-    runs[m['robot'], m['task'], m.get('device', '?')].append(
+    runs[m['robot'], frame_of(m), what(m), m.get('device', '?')].append(
         (m.get('variant') or '', m['tuples'], m['seed']))
-  for (robot, task, device), configs in sorted(runs.items()):
+  for (_, _, name, device), configs in sorted(runs.items()):
     listed = ', '.join(f'{f"{v} " if v else ""}{n:,} tuples seed {s}'
                        for v, n, s in sorted(configs))
-    lines.append(f'- model-trained {robot}/{task} on {device}: {listed}')
+    lines.append(f'- model-trained {name} on {device}: {listed}')
   return '\n'.join(lines)
 
 

@@ -356,6 +356,94 @@ def test_data_efficiency_variant_flags(mods):
                                  ).variant.label == 'k2'
 
 
+def _ant_dataset(frame: str):
+  """Random states of ant's sensor layout in ``frame`` (no MJX step)."""
+  from zsl_jax import data, envs
+  spec = envs.sensor_spec('ant', frame)
+  e, t, a = 2, 10, 8
+  rng = np.random.default_rng(0)
+  dones = np.zeros((e, t), bool)
+  return data.Dataset(
+      obs=rng.normal(size=(e, t, spec.size)).astype(np.float32),
+      actions=rng.uniform(-1, 1, (e, t, a)).astype(np.float32),
+      next_obs=rng.normal(size=(e, t, spec.size)).astype(np.float32),
+      dones=dones, terminated=dones.copy(),
+      meta={'robot': 'ant', 'sensor_names': list(spec.names),
+            'action_size': a})
+
+
+class _Stop(Exception):
+  pass
+
+
+def test_data_efficiency_heading_frame(mods, tmp_path, monkeypatch):
+  # The frame reaches the baseline's env and the model run's collect, the
+  # files carry it, and a planar robot is refused. (PPO and the fit are
+  # stubbed: their frame comes from the data, tested in test_policy.)
+  de = mods['data_efficiency']
+  assert de.parse([]).velocity_frame == 'world'
+  args = de.parse(['--robot', 'ant', '--velocity-frame', 'heading'])
+  assert args.velocity_frame == 'heading'
+  with pytest.raises(SystemExit):
+    de.parse(['--robot', 'hopper', '--velocity-frame', 'heading'])
+  assert os.path.basename(de.out_path('d', 'model', 'ant', 'walk', 1, 1000,
+                                      'k5', 'heading')) == \
+      'model_ant_walk_heading_n1000_s1_k5.json'
+  assert os.path.basename(de.out_path('d', 'baseline', 'ant', 'walk', 1)) == \
+      'baseline_ant_walk_s1.json'  # the world frame's names are unchanged
+  envs_seen = []
+
+  def fake_train(env, config, target, progress_fn=None):
+    envs_seen.append(env)
+    return [{'step': 0, 'eval/episode_reward': 1.0, 'wall_s': 0.5}], False, 0.5
+  monkeypatch.setattr(de, 'train_until', fake_train)
+  res = de.main(['--tiny', '--baseline', '--robot', 'ant', '--velocity-frame',
+                 'heading', '--out-dir', str(tmp_path)])
+  path = tmp_path / 'baseline_ant_walk_heading_s0.json'
+  assert res['path'] == str(path)
+  assert json.loads(path.read_text())['velocity_frame'] == 'heading'
+  assert envs_seen[-1].robot.velocity_frame == 'heading'
+  assert 'vel_fwd' in envs_seen[-1].spec.names
+  # The early run added later builds its env in the file's frame.
+  de.add_early_curve(json.loads(path.read_text()), 160)
+  assert envs_seen[-1].robot.velocity_frame == 'heading'
+  # The model run collects in the frame asked ...
+  from zsl_jax import data as data_lib
+  asked = {}
+
+  def fake_collect(robot, num_steps, **kwargs):
+    asked.update(kwargs, robot=robot)
+    raise _Stop
+  monkeypatch.setattr(data_lib, 'collect', fake_collect)
+  with pytest.raises(_Stop):
+    de.main(['--tiny', '--robot', 'ant', '--velocity-frame', 'heading',
+             '--out-dir', str(tmp_path)])
+  assert asked['robot'] == 'ant' and asked['velocity_frame'] == 'heading'
+  # ... and a work folder of the other frame's data is refused, not fitted.
+  work = tmp_path / 'work'
+  _ant_dataset('world').save(str(work / 'data.npz'))
+  with pytest.raises(ValueError, match='world-frame data, not heading'):
+    de.fit_model('ant', 2000, 0, True, work_dir=str(work),
+                 velocity_frame='heading')
+  # ppo_speed's pipeline: the real PPO and the model run in the same frame.
+  ps = mods['ppo_speed']
+  with pytest.raises(SystemExit):
+    ps.parse(['--tiny', '--pipeline', '--velocity-frame', 'heading'])  # hopper
+  frames = {}
+
+  def fake_model_run(*a, velocity_frame='world', **k):
+    frames['model'] = velocity_frame
+    return {'mjx_return': 1.0, 'model_steps': 10, 'real_tuples': 100,
+            'collect_s': 1.0, 'fit_s': 1.0, 'ppo_s': 1.0, 'eval_s': 1.0,
+            'model_predicted_return': 2.0, 'model_curve': {}, 'ppo_config': {}}
+  monkeypatch.setattr(ps.de, 'run_model_config', fake_model_run)
+  monkeypatch.setattr(ps.de, 'train_until', fake_train)
+  out = ps.main(['--tiny', '--pipeline', '--robot', 'ant', '--velocity-frame',
+                 'heading'])
+  assert frames['model'] == 'heading' and out['velocity_frame'] == 'heading'
+  assert envs_seen[-1].robot.velocity_frame == 'heading'
+
+
 def test_summarize_on_the_runs(mods, out_dir, tmp_path):
   # It reads what the data_efficiency tests above wrote (their runs are too
   # slow to repeat here); selected alone (-k) it has nothing to read.
@@ -416,6 +504,42 @@ def test_summarize_known_answer(mods, tmp_path):
   assert ('| ant | 1,000 | 3 | 10 ± 4.1 (5 to 15) | 12.5 ± 7.4 (5 to 22.5) '
           '| 212.0 |') in res['table']
   assert '| ant | 10,000 | 1 (<3 seeds) | 99 | >3 | 21.5 |' in res['table']
+
+
+def test_summarize_keeps_frames_apart(mods, tmp_path):
+  # A heading-frame run is measured against the heading baseline only (the
+  # walk rewards another velocity), in rows and a panel of its own.
+  s = mods['summarize']
+  curve = {'steps': [0, 1000, 2000], 'return': [0.0, 10.0, 20.0]}
+  world = {'kind': 'baseline', 'robot': 'ant', 'task': 'walk', 'seed': 0,
+           'curve': curve}  # written before the option: the world frame
+  heading = dict(world, velocity_frame='heading',
+                 curve={'steps': [0, 1000, 2000], 'return': [0.0, 2.0, 4.0]})
+  runs = {'b0': world, 'b1': heading,
+          'm0': _model('ant', 1000, 0, 10.0, 100),  # world: 1,000 steps
+          'm1': dict(_model('ant', 1000, 0, 3.0, 100),
+                     velocity_frame='heading'),  # heading: 1,500 steps
+          'm2': dict(_model('humanoid', 1000, 0, 3.0, 100),
+                     velocity_frame='heading')}  # no baseline of its frame
+  runs['m3'] = dict(runs['m2'], velocity_frame='world', mjx_return=1.0)
+  runs['b2'] = dict(world, robot='humanoid')
+  for name, r in runs.items():
+    (tmp_path / f'{name}.json').write_text(json.dumps(r))
+  res = s.main([str(tmp_path), '--plot', str(tmp_path / 'p.png')])
+  got = {(r['robot'], r['velocity_frame']): r for r in res['rows']}
+  assert got[('ant', 'world')]['factor'] == pytest.approx(10.0)
+  assert got[('ant', 'heading')]['factor'] == pytest.approx(15.0)
+  assert got[('humanoid', 'heading')]['factor'] is None
+  assert got[('humanoid', 'world')]['factor'] == pytest.approx(1.0)
+  lines = res['table'].splitlines()
+  rows = [l for l in lines if l.startswith('| ant') or l.startswith('| hum')]
+  assert [r.split(' | ')[0] for r in rows] == [
+      '| ant', '| ant (heading)', '| humanoid', '| humanoid (heading)']
+  assert rows[1] == '| ant (heading) | 1,000 | 1 (<3 seeds) | 3 | 15 | 212.0 |'
+  assert 'n/a (no baseline)' in rows[3]
+  assert '- baseline ant (heading)/walk seed 0: long run on ?' in lines
+  assert '- model-trained ant (heading)/walk on ?: 1,000 tuples seed 0' in lines
+  assert (tmp_path / 'p.png').stat().st_size > 1000
 
 
 def test_provenance_names_each_device(mods):

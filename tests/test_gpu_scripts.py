@@ -108,6 +108,27 @@ def test_transfer_option_flags(tmp_path):
   assert all('--velocity-frame heading' in line for line in every)
 
 
+def test_data_efficiency_flags(tmp_path):
+  # data_efficiency.sh: FLAGS reach the baselines and the model runs, EXTRA
+  # the model runs only.
+  calls = tmp_path / 'calls.txt'
+  env = dict(os.environ, O=str(tmp_path / 'o'), OUT=str(tmp_path / 'out'),
+             DIR=str(tmp_path / 'runs'), SNAPSHOT_S='0', ROBOTS='ant',
+             SEEDS='1', TINY='1', FLAGS='--velocity-frame heading',
+             EXTRA='--members 2',
+             PATH=_stub_python(tmp_path, f'echo "$@" >> {calls}'))
+  proc = subprocess.run(['bash', str(COMMON.parent / 'data_efficiency.sh')],
+                        env=env, capture_output=True, text=True, timeout=60)
+  assert proc.returncode == 0, proc.stdout + proc.stderr
+  runs = [line for line in calls.read_text().splitlines()
+          if 'data_efficiency.py' in line]
+  base = [r for r in runs if '--baseline' in r]
+  model = [r for r in runs if '--baseline' not in r]
+  assert len(base) == 1 and len(model) == 1
+  assert all('--velocity-frame heading' in r and '--tiny' in r for r in runs)
+  assert '--members 2' in model[0] and '--members' not in base[0]
+
+
 def test_spec_flags(tmp_path):
   # The NAME:FLAGS rule pipelines.sh's VARIANTS and transfer.sh's OPTIONS
   # share: "+" joins flags, a bare NAME has none.

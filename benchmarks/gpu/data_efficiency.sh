@@ -11,6 +11,9 @@
 # files: "--members 5 --disagreement-penalty 10 --dataset-starts 1.0 --ppo
 # episode_length=20 --fit-epochs 12", session 54). BASELINES=0 leaves the baselines
 # out: their 16 envs are latency-bound and run on a CPU too (session 8).
+# FLAGS: flags for every run, the baselines' included, e.g.
+# FLAGS="--velocity-frame heading" (its files are then apart from the world
+# frame's, and summarize.py compares each run with its own frame's baseline).
 #   ROBOTS=hopper SEEDS="0 1 2" bash benchmarks/gpu/data_efficiency.sh   (TINY=1: CPU)
 DIR=${DIR:-$(dirname "$0")/../../runs/data_efficiency}
 mkdir -p "$DIR" && DIR=$(cd "$DIR" && pwd) || exit  # before common.sh's cd
@@ -19,6 +22,7 @@ ROBOTS=${ROBOTS:-hopper}
 SEEDS=${SEEDS:-0}
 SIZES=${SIZES:-1000 10000 100000}
 X=(); [ "${TINY:-0}" = 1 ] && X=(--tiny) && SIZES=${TINY_SIZES:-2000}
+X+=(${FLAGS:-})
 de() { timeout $(left) python3 $R/benchmarks/data_efficiency.py --out-dir $DIR "${X[@]}" "$@"; }
 for r in $ROBOTS; do
   for s in $SEEDS; do

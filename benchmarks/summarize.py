@@ -287,17 +287,18 @@ def provenance(models: list[dict], baselines: list[dict]) -> str:
   lines = []
   def what(d):  # 'ant/walk', 'ant (heading)/walk'
     return f'{robot_name(d["robot"], frame_of(d))}/{d["task"]}'
-  for b in sorted(baselines, key=lambda b: (b['robot'], frame_of(b),
-                                            b['task'], b['seed'])):
+  def order(d):  # a robot's world frame first, as in the table
+    return d['robot'], frame_of(d) != 'world', frame_of(d)
+  for b in sorted(baselines, key=lambda b: (*order(b), b['task'], b['seed'])):
     where = f'long run on {b.get("device", "?")}'
     if b.get('early_curve'):
       where += f', early run on {b.get("early_device", b.get("device", "?"))}'
     lines.append(f'- baseline {what(b)} seed {b["seed"]}: {where}')
   runs = defaultdict(list)
   for m in models:
-    runs[m['robot'], frame_of(m), what(m), m.get('device', '?')].append(
+    runs[(*order(m), what(m), m.get('device', '?'))].append(
         (m.get('variant') or '', m['tuples'], m['seed']))
-  for (_, _, name, device), configs in sorted(runs.items()):
+  for (*_, name, device), configs in sorted(runs.items()):
     listed = ', '.join(f'{f"{v} " if v else ""}{n:,} tuples seed {s}'
                        for v, n, s in sorted(configs))
     lines.append(f'- model-trained {name} on {device}: {listed}')

@@ -537,7 +537,9 @@ def test_summarize_keeps_frames_apart(mods, tmp_path):
       '| ant', '| ant (heading)', '| humanoid', '| humanoid (heading)']
   assert rows[1] == '| ant (heading) | 1,000 | 1 (<3 seeds) | 3 | 15 | 212.0 |'
   assert 'n/a (no baseline)' in rows[3]
-  assert '- baseline ant (heading)/walk seed 0: long run on ?' in lines
+  base = [l for l in lines if l.startswith('- baseline ant')]
+  assert base == ['- baseline ant/walk seed 0: long run on ?',
+                  '- baseline ant (heading)/walk seed 0: long run on ?']
   assert '- model-trained ant (heading)/walk on ?: 1,000 tuples seed 0' in lines
   assert (tmp_path / 'p.png').stat().st_size > 1000
 

@@ -236,7 +236,8 @@ def plot(models: list[dict], baselines: list[dict], path: str) -> str:
   import matplotlib.pyplot as plt
   # A panel per robot and velocity frame, each run on its own frame's.
   robots = sorted({(b['robot'], frame_of(b)) for b in baselines}
-                  | {(m['robot'], frame_of(m)) for m in models})
+                  | {(m['robot'], frame_of(m)) for m in models},
+                  key=lambda x: (x[0], x[1] != 'world', x[1]))
   fig, axes = plt.subplots(1, max(len(robots), 1),
                            figsize=(5 * max(len(robots), 1), 4), squeeze=False)
   for ax, (robot, frame) in zip(axes[0], robots):

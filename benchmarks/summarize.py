@@ -52,6 +52,12 @@ def frame_of(d: dict) -> str:
   return d.get('velocity_frame') or 'world'
 
 
+def frame_rank(frame: str) -> tuple[bool, str]:
+  """Sorts a robot's world frame before its others, in the table, the plot
+  and the provenance alike."""
+  return frame != 'world', frame
+
+
 def robot_name(robot: str, frame: str) -> str:
   """The table's and plot's name of a robot in a frame: 'ant (heading)'."""
   return robot if frame == 'world' else f'{robot} ({frame})'
@@ -194,7 +200,7 @@ def table(rows: list[dict]) -> tuple[str, list[dict]]:
           ].append(r)
   robots = sorted({(r['robot'], frame_of(r)) for r in rows},
                   key=lambda x: (list(PAPER).index(x[0]) if x[0] in PAPER
-                                 else 99, x[0], x[1] != 'world', x[1]))
+                                 else 99, x[0], *frame_rank(x[1])))
   variants = sorted({r.get('variant', '') for r in rows})
   named = variants != ['']
   sizes = sorted({r['tuples'] for r in rows} | set(SIZES))
@@ -237,7 +243,7 @@ def plot(models: list[dict], baselines: list[dict], path: str) -> str:
   # A panel per robot and velocity frame, each run on its own frame's.
   robots = sorted({(b['robot'], frame_of(b)) for b in baselines}
                   | {(m['robot'], frame_of(m)) for m in models},
-                  key=lambda x: (x[0], x[1] != 'world', x[1]))
+                  key=lambda x: (x[0], *frame_rank(x[1])))
   fig, axes = plt.subplots(1, max(len(robots), 1),
                            figsize=(5 * max(len(robots), 1), 4), squeeze=False)
   for ax, (robot, frame) in zip(axes[0], robots):
@@ -288,8 +294,8 @@ def provenance(models: list[dict], baselines: list[dict]) -> str:
   lines = []
   def what(d):  # 'ant/walk', 'ant (heading)/walk'
     return f'{robot_name(d["robot"], frame_of(d))}/{d["task"]}'
-  def order(d):  # a robot's world frame first, as in the table
-    return d['robot'], frame_of(d) != 'world', frame_of(d)
+  def order(d):
+    return d['robot'], *frame_rank(frame_of(d))
   for b in sorted(baselines, key=lambda b: (*order(b), b['task'], b['seed'])):
     where = f'long run on {b.get("device", "?")}'
     if b.get('early_curve'):

@@ -533,15 +533,10 @@ def variant_of(p: argparse.ArgumentParser, args) -> Variant:
   return v
 
 
-def add_frame_arg(p: argparse.ArgumentParser) -> None:
-  """--velocity-frame, for both kinds of run (``zsl collect``'s flag)."""
-  from zsl_jax.data_cli import add_velocity_frame_arg
-  add_velocity_frame_arg(p)
-
-
 def frame_of(p: argparse.ArgumentParser, args) -> str:
-  """The frame the flag names ('world' when unset); a parser error for a
-  robot that has no such frame (a planar base has no heading)."""
+  """The frame ``zsl collect``'s ``--velocity-frame`` names ('world' when
+  unset); a parser error for a robot that has no such frame (a planar base
+  has no heading)."""
   from zsl_jax import envs
   frame = args.velocity_frame or 'world'
   if frame != 'world':
@@ -553,6 +548,7 @@ def frame_of(p: argparse.ArgumentParser, args) -> str:
 
 
 def parse(argv=None) -> argparse.Namespace:
+  from zsl_jax.data_cli import add_velocity_frame_arg
   p = argparse.ArgumentParser(description=__doc__,
                               formatter_class=argparse.RawTextHelpFormatter)
   p.add_argument('--robot', default='hopper')
@@ -582,7 +578,7 @@ def parse(argv=None) -> argparse.Namespace:
                  'once the result is written)')
   p.add_argument('--force', action='store_true', help='redo an existing file')
   p.add_argument('--tiny', action='store_true', help='CPU smoke sizes')
-  add_frame_arg(p)
+  add_velocity_frame_arg(p)  # both kinds of run
   add_variant_args(p)
   args = p.parse_args(argv)
   args.velocity_frame = frame_of(p, args)

@@ -479,7 +479,9 @@ def parse(argv=None) -> argparse.Namespace:
                  'early stopping)')
   p.add_argument('--tiny', action='store_true', help='CPU smoke sizes')
   p.add_argument('--out', default=None, help='JSON output file')
-  de.add_frame_arg(p)  # the real env's, the data's and so the model's
+  # The real env's frame, the data's and so the model's.
+  from zsl_jax.data_cli import add_velocity_frame_arg
+  add_velocity_frame_arg(p)
   de.add_variant_args(p)  # the model pipeline's ensemble and options
   args = p.parse_args(argv)
   args.velocity_frame = de.frame_of(p, args)

@@ -100,6 +100,7 @@ _LABEL_NAMES = {'member': 'member-', 'disagreement_penalty': 'penalty',
                 'penalty_floor': 'floor', 'disagreement_threshold': 'threshold',
                 'halt_penalty': 'halt', 'dataset_starts': 'starts',
                 'fall_margin': 'margin', 'fall_penalty': 'fall',
+                'reward_penalty': 'rpenalty',
                 'episode_length': 'ep'}
 
 

@@ -19,8 +19,9 @@ same starts, and the transfer gap |predicted - real| / |real|:
   dataset_starts  mean, --dataset-starts (0.5) of the episodes start from
                   training-data states
 
---member, --penalty, --penalty-floor(-quantile), --threshold,
---dataset-starts, --fall-margin and --fall-penalty also change any option
+--member, --penalty, --penalty-floor(-quantile), --reward-penalty,
+--threshold, --dataset-starts, --fall-margin and --fall-penalty also change
+any option
 (name the variant with --label; --fall-margin, a stricter fall rule in the
 model only, and --fall-penalty, a cost on the model's falls, need no
 ensemble). The prediction uses the
@@ -282,6 +283,8 @@ def env_options(args, fit_record: dict[str, Any], val, model
     opts['fall_margin'] = args.fall_margin
   if args.fall_penalty is not None:
     opts['fall_penalty'] = args.fall_penalty
+  if args.reward_penalty is not None:
+    opts['reward_penalty'] = args.reward_penalty
   if args.threshold is not None:
     opts['disagreement_threshold'] = args.threshold
   elif args.option == 'threshold':
@@ -321,6 +324,10 @@ def ppo_config(args):
   c = c.replace(**cfg.parse_overrides(args.ppo))
   c.validate()
   return c
+
+
+# The key of the reward-spread penalty's forecast among run_transfer's.
+LCB = '_lcb'
 
 
 def relative_gap(forecast: float | None, real: float) -> float | None:
@@ -401,9 +408,15 @@ def run_transfer(args) -> dict[str, Any]:
   # rollout is a choice too), from the same starts and keys.
   choices = {c: {'member': c} for c in (args.forecasts if members > 1
                                           else [])}
+  if opts.get('reward_penalty'):
+    # The forecast less the reward-spread penalty along its own path (the
+    # penalty changes no observation, so the path is the forecast's): the
+    # lower confidence bound PPO optimised, from the evaluation's starts.
+    choices[LCB] = dict(prediction, reward_penalty=opts['reward_penalty'])
   by_choice = forecasts(artifact, args.robot, args.task, model, choices,
                         episodes=episodes, seed=eval_seed(args),
                         episode_length=length) if choices else {}
+  lcb = by_choice.pop(LCB, {}).get('return_mean')
   forecast_records = {
       c: {'return': f['return_mean'], 'distance': f['distance_mean'],
           'length': f['length_mean'],
@@ -434,6 +447,9 @@ def run_transfer(args) -> dict[str, Any]:
       # holds where it comes out at or below the MJX return).
       'model_penalised_return': penalised,
       'transfer_gap_penalised': relative_gap(penalised, real),
+      # With --reward-penalty: the forecast less it (mean - c x spread).
+      'model_lcb_return': lcb,
+      'transfer_gap_lcb': relative_gap(lcb, real),
       'model_disagreement': res['model'].get('disagreement_mean'),
       'forecasts': forecast_records,
       # What PPO optimised (penalised, halted) at its last evaluation.
@@ -901,6 +917,9 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--penalty', type=float, default=None,
                  help='disagreement penalty (the penalty option: '
                  f'{PENALTY:g})')
+  p.add_argument('--reward-penalty', type=float, default=None,
+                 help='reward -= this x the members\' spread (std) of the '
+                 'task reward (as zsl train)')
   p.add_argument('--threshold', type=float, default=None,
                  help='absolute disagreement threshold')
   p.add_argument('--threshold-quantile', type=float, default=0.99,

@@ -461,6 +461,34 @@ def test_penalty_floor_charges_only_the_excess(planted):
              penalty_floor=-1.0)
 
 
+def test_reward_penalty_charges_the_members_reward_spread(planted):
+  model = planted['action0']
+  plain = ModelEnv(model, ROBOT, 'walk')
+  lcb = ModelEnv(model, ROBOT, 'walk', reward_penalty=3.0)
+  vx = SPEC.index(SPEC.forward)
+  agree, differ = jnp.zeros(A).at[1].set(0.5), jnp.zeros(A).at[0].set(1.0)
+  for action, disagrees in ((agree, False), (differ, True)):
+    p, q = _one_step(plain, action), _one_step(lcb, action)
+    # Each member's own walk reward is its own forward velocity.
+    own = [m.predict(m.observe(m.init_hidden(()), _obs0()), action)[1][vx]
+           for m in (model.member(k) for k in range(3))]
+    spread = float(np.std(own))
+    assert (spread > 1e-3) == disagrees, spread
+    np.testing.assert_allclose(q.metrics['reward_spread'], spread,
+                               rtol=1e-4, atol=1e-6)
+    # A lower confidence bound: reward -= 3 x spread; what the policy sees
+    # and the task's own reward are the plain env's.
+    np.testing.assert_allclose(q.reward, p.reward - 3.0 * spread,
+                               rtol=1e-5, atol=1e-5)
+    np.testing.assert_allclose(q.metrics['task_reward'], p.reward, rtol=1e-6)
+    np.testing.assert_allclose(q.obs, p.obs)
+  assert 'reward_spread' not in p.metrics
+  with pytest.raises(ValueError, match='reward_penalty must be >= 0'):
+    ModelEnv(model, ROBOT, 'walk', reward_penalty=-1.0)
+  with pytest.raises(ValueError, match='needs an ensemble'):
+    ModelEnv(_base(), ROBOT, 'walk', reward_penalty=1.0)
+
+
 def test_member_choice_steps_that_member(planted):
   model = planted['four']
   for mode in ('episode', 'step'):
@@ -617,7 +645,13 @@ def test_cli_fit_members_and_flags(tmp_path, capsys):
                             '--penalty-floor', '0.2'])
   assert args.members == 5 and model_env_options(args) == {
       'disagreement_penalty': 0.5, 'penalty_floor': 0.2}
+  args = parser.parse_args(['train', '--model', 'm', '--task', 'walk',
+                            '--reward-penalty', '2'])
+  assert model_env_options(args) == {'reward_penalty': 2.0}
   # Uncertainty options without an ensemble: refused before any work.
+  assert cli.main(['run', '--robot', 'hopper', '--tiny', '--reward-penalty',
+                   '1', '--out', str(tmp_path / 'run')]) == 2
+  assert '--members' in capsys.readouterr().err
   assert cli.main(['run', '--robot', 'hopper', '--tiny', '--member', 'step',
                    '--out', str(tmp_path / 'run')]) == 2
   assert '--members' in capsys.readouterr().err
@@ -643,7 +677,8 @@ def test_transfer_benchmark_tiny(tmp_path):
   # starts.
   argv = common + ['--option', 'threshold', '--member', 'episode',
                    '--penalty', '0.5', '--penalty-floor-quantile', '0.5',
-                   '--dataset-starts', '0.5', '--label', 'combo',
+                   '--dataset-starts', '0.5', '--reward-penalty', '0.2',
+                   '--label', 'combo',
                    '--ppo', 'episode_length=15', '--eval-seed', '7',
                    '--forecasts', 'episode,step']
   result = bench.main(argv)
@@ -659,7 +694,7 @@ def test_transfer_benchmark_tiny(tmp_path):
   assert written['ppo_config']['episode_length'] == 15
   opts = written['model_env_options']
   assert opts['member'] == 'episode' and opts['disagreement_penalty'] == 0.5
-  assert opts['dataset_starts'] == 0.5
+  assert opts['dataset_starts'] == 0.5 and opts['reward_penalty'] == 0.2
   quantiles = written['fit']['disagreement']['quantiles']
   assert opts['penalty_floor'] == pytest.approx(quantiles['0.5'])
   assert opts['disagreement_threshold'] == pytest.approx(
@@ -677,6 +712,12 @@ def test_transfer_benchmark_tiny(tmp_path):
   # starts and keys); another choice is another rollout of the ensemble.
   fc = written['forecasts']
   assert set(fc) == {'episode', 'step'}
+  # The reward-spread penalty's bound: the forecast less 0.2 x the members'
+  # reward spread along the same path, below it where the members differ.
+  assert written['model_lcb_return'] < written['model_predicted_return']
+  assert written['transfer_gap_lcb'] == pytest.approx(
+      abs(written['model_lcb_return'] - written['mjx_return']) /
+      abs(written['mjx_return']))
   assert fc['episode']['return'] == pytest.approx(
       written['model_predicted_return'], rel=1e-6)
   assert fc['episode']['length'] == written['eval']['model']['length_mean']

@@ -45,9 +45,10 @@ def _tasks(text: str) -> list[str]:
 
 # ModelEnv options with a flag of the same name; None defaults mean "not
 # given", so the env's own defaults stand.
-# The first five act on the members' disagreement, so they need K >= 2.
+# The first six act on the members' disagreement, so they need K >= 2.
 _ENSEMBLE_OPTIONS = ('member', 'disagreement_penalty', 'penalty_floor',
-                     'disagreement_threshold', 'halt_penalty')
+                     'reward_penalty', 'disagreement_threshold',
+                     'halt_penalty')
 _MODEL_ENV_OPTIONS = _ENSEMBLE_OPTIONS + ('dataset_starts', 'fall_margin',
                                           'fall_penalty')
 
@@ -80,6 +81,10 @@ def add_model_env_args(p, member_only: bool = False) -> None:
   g.add_argument('--penalty-floor', type=float, default=None,
                  help='charge only the disagreement above this (zsl fit '
                  'reports its quantiles on validation data); default 0')
+  g.add_argument('--reward-penalty', type=float, default=None,
+                 help='reward -= this x the std across members of the task '
+                 'reward each member predicts (a lower confidence bound on '
+                 'the reward itself)')
   g.add_argument('--disagreement-threshold', type=float, default=None,
                  help='end an episode where the disagreement passes this '
                  '(MOReL); zsl fit reports its scale on validation data')

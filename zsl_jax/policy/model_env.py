@@ -29,6 +29,13 @@ they do not):
   disagreement above the data's own level is charged. A penalty on all of
   it makes every step cost, so a policy that ends its episode early (falls)
   pays less: walker2d's and humanoid's policies learnt to fall under it.
+* ``reward_penalty``: reward -= coef * the std across members of the
+  task reward each member's own prediction earns (a lower confidence bound
+  on the reward itself: mean - coef * std for a mean-member walk). The
+  disagreement above averages over every state dimension, so on a robot
+  whose joints the members agree on, their spread on the one column the
+  task pays for (ant's forward velocity) is diluted; this charges exactly
+  the uncertainty PPO can exploit.
 * ``disagreement_threshold``: the episode ends where the disagreement passes
   it, with reward ``-halt_penalty`` for that step (MOReL's absorbing state).
 * ``dataset_starts``: this fraction of episodes starts from a state of the
@@ -215,6 +222,8 @@ class ModelEnv(brax_base.Env):
     penalty_floor: the penalty charges only the disagreement above this
       (``disagreement_stats``' quantiles of the validation data give its
       scale); 0: all of it. Needs a penalty.
+    reward_penalty: reward -= this * the std across members of their task
+      rewards (ensembles only; the metric 'reward_spread' is that std).
     disagreement_threshold: end the episode where the disagreement exceeds
       this (ensembles only); None: never. ``disagreement_stats`` of the
       validation data gives its scale.
@@ -243,7 +252,7 @@ class ModelEnv(brax_base.Env):
                disagreement_threshold: float | None = None,
                halt_penalty: float = 0.0, dataset_starts: float = 0.0,
                fall_margin: Sequence[float] = (0.0, 0.0),
-               fall_penalty: float = 0.0):
+               fall_penalty: float = 0.0, reward_penalty: float = 0.0):
     if reset not in RESETS:
       raise ValueError(f'reset must be one of {RESETS}, got {reset!r}')
     if member not in MEMBERS:
@@ -253,6 +262,7 @@ class ModelEnv(brax_base.Env):
     asked = {k: v for k, v in (
         ('member', member if member != 'mean' else None),
         ('disagreement_penalty', disagreement_penalty or None),
+        ('reward_penalty', reward_penalty or None),
         ('disagreement_threshold', disagreement_threshold)) if v is not None}
     if asked and num_members < 2:
       raise ValueError(
@@ -262,6 +272,8 @@ class ModelEnv(brax_base.Env):
     if not disagreement_penalty >= 0:
       raise ValueError('disagreement_penalty must be >= 0, got '
                        f'{disagreement_penalty}')
+    if not reward_penalty >= 0:
+      raise ValueError(f'reward_penalty must be >= 0, got {reward_penalty}')
     if not penalty_floor >= 0:
       raise ValueError(f'penalty_floor must be >= 0, got {penalty_floor}')
     if penalty_floor and not disagreement_penalty:
@@ -301,6 +313,7 @@ class ModelEnv(brax_base.Env):
     self.member = member
     self.disagreement_penalty = float(disagreement_penalty)
     self.penalty_floor = float(penalty_floor)
+    self.reward_penalty = float(reward_penalty)
     self.disagreement_threshold = (None if disagreement_threshold is None
                                    else float(disagreement_threshold))
     self.halt_penalty = float(halt_penalty)
@@ -453,6 +466,14 @@ class ModelEnv(brax_base.Env):
     if self.disagreement_penalty:
       reward = reward - self.disagreement_penalty * disagreement_excess(
           disagreement, self.penalty_floor)
+    spread = None
+    if self.reward_penalty:
+      # Each member's own reward for this step, from the same previous
+      # observation and action: their spread is the reward's uncertainty.
+      rewards = jax.vmap(lambda m: envs_lib.reward_and_done(
+          self._task, self.ctx, state.obs, action, m)[0])(members)
+      spread = jnp.where(finite, jnp.std(rewards), 0.0)
+      reward = reward - self.reward_penalty * spread
     halted = None
     if self.disagreement_threshold is not None:
       halted = disagreement > self.disagreement_threshold
@@ -477,11 +498,12 @@ class ModelEnv(brax_base.Env):
     # scan carries need one pytree structure.
     metrics = dict(state.metrics,
                    **self._metrics(position, task_reward, disagreement,
-                                   halted))
+                                   halted, spread))
     return state.replace(pipeline_state=ps, obs=pred, reward=reward, done=done,
                          metrics=metrics, info=info)
 
-  def _metrics(self, position, task_reward, disagreement=None, halted=None):
+  def _metrics(self, position, task_reward, disagreement=None, halted=None,
+               spread=None):
     # The real env's keys, so model and MJX training report alike; an
     # ensemble adds its disagreement (and, with a threshold, the halts).
     out = {'x_position': position[0], 'y_position': position[1],
@@ -489,6 +511,9 @@ class ModelEnv(brax_base.Env):
     if self._ensemble:
       out['disagreement'] = (jnp.zeros((), jnp.float32) if disagreement is
                              None else disagreement)
+    if self.reward_penalty:
+      out['reward_spread'] = (jnp.zeros((), jnp.float32) if spread is None
+                              else spread)
     if self.disagreement_threshold is not None:
       out['halted'] = (jnp.zeros((), jnp.float32) if halted is None else
                        halted.astype(jnp.float32))

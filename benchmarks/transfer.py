@@ -27,7 +27,9 @@ model only, and --fall-penalty, a cost on the model's falls, need no
 ensemble). The prediction uses the
 option's member choice without its penalty, threshold, margin or fall
 cost (those shape training, not the model's forecast); the objective PPO reached is
-recorded beside it.
+recorded beside it. ``--fall-head`` fits the model a fall head
+(``zsl_jax.selfmodel.fall_head``, cached beside it) that ends model
+episodes with its probability, in training and in the forecast alike.
 
 The models are fitted once per (robot, seed) and cached in --model-dir
 (``single_s{seed}``, ``ensemble_k{K}_s{seed}``, with ``fit_record.json``), so
@@ -259,6 +261,31 @@ def get_model(args, train, val, members: int) -> tuple[Any, dict[str, Any]]:
   return model, dict(record, cached=False)
 
 
+def get_fall_head(args, model, fit_record: dict[str, Any], train, val
+                  ) -> tuple[Any, dict[str, Any]]:
+  """The model's fall head (``--fall-head``), cached beside the model as
+  ``fall_head.npz``; fitted (on the model's own training data) if missing.
+
+  Returns:
+    (the head, its fit record, with 'fit_s' and 'cached').
+  """
+  from zsl_jax.selfmodel.fall_head import (FallHead, FallHeadConfig,
+                                           fit_fall_head)
+  path = os.path.join(fit_record['path'], 'fall_head.npz')
+  if os.path.exists(path):
+    head = FallHead.load(path)
+    head.check(model)
+    return head, dict(FallHead.record_of(path), cached=True)
+  config = (FallHeadConfig(seq_len=TINY['seq_len'], batch_size=32, steps=20,
+                           stat_windows=64, val_windows=64) if args.tiny
+            else FallHeadConfig())
+  t0 = time.perf_counter()
+  head, record = fit_fall_head(model, train, val, config)
+  record['fit_s'] = time.perf_counter() - t0
+  head.save(path, record)
+  return head, dict(record, cached=False)
+
+
 # -- one configuration ---------------------------------------------------------
 def env_options(args, fit_record: dict[str, Any], val, model
                 ) -> dict[str, Any]:
@@ -379,7 +406,13 @@ def run_transfer(args) -> dict[str, Any]:
   members = 1 if args.option == 'single' else args.members
   model, fit_record = get_model(args, train, val, members)
   opts = env_options(args, fit_record, val, model)
-  env = ModelEnv(model, args.robot, args.task, dataset=train, **opts)
+  head, head_record = (get_fall_head(args, model, fit_record, train, val)
+                       if args.fall_head else (None, None))
+  # The head is part of the model's prediction (its forecast falls too),
+  # not a shaping of PPO's reward: it goes to the forecasts as well.
+  with_head = {'fall_head': head} if head is not None else {}
+  env = ModelEnv(model, args.robot, args.task, dataset=train, **opts,
+                 **with_head)
   ppo = ppo_config(args)
   t0 = time.perf_counter()
   artifact, hist = train_policy(env, ppo, progress=args.progress)
@@ -390,7 +423,8 @@ def run_transfer(args) -> dict[str, Any]:
   t0 = time.perf_counter()
   raw = evaluate(artifact, args.robot, args.task, episodes=episodes,
                  seed=eval_seed(args), episode_length=length,
-                 self_model=model, model_env_options=prediction)
+                 self_model=model,
+                 model_env_options=dict(prediction, **with_head))
   res = json_summary(raw)
   if opts.get('penalty_floor'):
     # What the floored penalty charged along the forecast's own path: the
@@ -406,13 +440,14 @@ def run_transfer(args) -> dict[str, Any]:
   penalised = penalised_forecast(opts, res['model'])
   # The same policy's forecast under other member choices (an ensemble's
   # rollout is a choice too), from the same starts and keys.
-  choices = {c: {'member': c} for c in (args.forecasts if members > 1
-                                          else [])}
+  choices = {c: {'member': c, **with_head}
+             for c in (args.forecasts if members > 1 else [])}
   if opts.get('reward_penalty'):
     # The forecast less the reward-spread penalty along its own path (the
     # penalty changes no observation, so the path is the forecast's): the
     # lower confidence bound PPO optimised, from the evaluation's starts.
-    choices[LCB] = dict(prediction, reward_penalty=opts['reward_penalty'])
+    choices[LCB] = dict(prediction, reward_penalty=opts['reward_penalty'],
+                        **with_head)
   by_choice = forecasts(artifact, args.robot, args.task, model, choices,
                         episodes=episodes, seed=eval_seed(args),
                         episode_length=length) if choices else {}
@@ -432,6 +467,8 @@ def run_transfer(args) -> dict[str, Any]:
       'train_tuples': int(train.num_tuples), 'members': int(members),
       'bootstrap': bool(fit_record['bootstrap']),
       'model_env_options': opts, 'prediction_options': prediction,
+      # --fall-head: its fit record (held-out AUC, rates); None without.
+      'fall_head': head_record,
       'fit': fit_record, 'ppo_s': ppo_s, 'eval_s': eval_s,
       'model_steps': int(last.get('step', 0)),
       'mjx_return': real, 'mjx_return_std': res['policy']['return_std'],
@@ -922,6 +959,11 @@ def parse(argv=None) -> argparse.Namespace:
                  'task reward (as zsl train)')
   p.add_argument('--threshold', type=float, default=None,
                  help='absolute disagreement threshold')
+  p.add_argument('--fall-head', action='store_true',
+                 help='end model episodes also with a fall head\'s '
+                 'probability (fit on the model\'s open loops, cached as '
+                 'fall_head.npz beside the model); in PPO and in the '
+                 'forecast')
   p.add_argument('--threshold-quantile', type=float, default=0.99,
                  help='the threshold option\'s quantile of the validation '
                  'disagreement')

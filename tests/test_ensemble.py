@@ -678,7 +678,7 @@ def test_transfer_benchmark_tiny(tmp_path):
   argv = common + ['--option', 'threshold', '--member', 'episode',
                    '--penalty', '0.5', '--penalty-floor-quantile', '0.5',
                    '--dataset-starts', '0.5', '--reward-penalty', '0.2',
-                   '--label', 'combo',
+                   '--fall-head', '--label', 'combo',
                    '--ppo', 'episode_length=15', '--eval-seed', '7',
                    '--forecasts', 'episode,step']
   result = bench.main(argv)
@@ -700,6 +700,11 @@ def test_transfer_benchmark_tiny(tmp_path):
   assert opts['disagreement_threshold'] == pytest.approx(
       written['fit']['disagreement']['quantiles']['0.99'])
   assert written['prediction_options'] == {'member': 'episode'}
+  # --fall-head: fitted beside the model, in PPO's env and in the forecast.
+  assert written['fall_head']['train_fall_rate'] > 0
+  assert not written['fall_head']['cached']
+  assert written['eval']['model_env_options']['fall_head']['num_members'] == 3
+  assert (pathlib.Path(written['fit']['path']) / 'fall_head.npz').exists()
   for k in ('mjx_return', 'distance', 'model_predicted_return',
             'random_return', 'model_disagreement', 'ppo_s'):
     assert isinstance(written[k], float) and math.isfinite(written[k]), k

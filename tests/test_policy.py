@@ -637,6 +637,28 @@ def test_cli_train_then_eval(model, tmp_path, capsys):
                    '--out', report]) == 0
   res = json.load(open(report))
   assert res['task'] == 'jump' and 'transfer_gap' in res
+  # A fall head file: train and eval read it (the forecast falls too).
+  from zsl_jax.selfmodel.fall_head import FallHead, feature_size
+  f = feature_size(model)
+  head = str(tmp_path / 'fall_head.npz')
+  FallHead(w=jnp.zeros(f), b=jnp.asarray(30.0), mean=jnp.zeros(f),
+           std=jnp.ones(f)).save(head)
+  assert cli.main(['train', '--model', model_dir, '--task', 'jump', '--tiny',
+                   '--no-progress', '--fall-head', head, '--out',
+                   str(tmp_path / 'policy_fall')]) == 0
+  capsys.readouterr()
+  assert cli.main(['eval', '--policy', out, '--robot', ROBOT, '--task',
+                   'jump', '--episodes', '2', '--episode-length',
+                   str(EPISODE), '--model', model_dir, '--fall-head', head,
+                   '--out', report]) == 0
+  res = json.load(open(report))
+  assert res['model_env_options']['fall_head']['fall_head'] is True
+  # p ~ 1: every forecast episode falls at its first step.
+  assert res['model']['length_mean'] == 1.0
+  # A missing head with no data to fit it on: one clear line.
+  assert cli.main(['train', '--model', model_dir, '--task', 'jump', '--tiny',
+                   '--fall-head', str(tmp_path / 'none.npz')]) == 2
+  assert 'pass --data' in capsys.readouterr().err
   # A model paired with another robot.
   assert cli.main(['train', '--model', model_dir, '--robot', 'hopper',
                    '--task', 'walk', '--tiny', '--out', out]) == 2

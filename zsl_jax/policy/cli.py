@@ -113,6 +113,38 @@ def model_env_options(args) -> dict[str, Any]:
           if getattr(args, k, None) is not None}
 
 
+def add_fall_head_arg(p) -> None:
+  """``--fall-head PATH`` (zsl train and eval; read by :func:`fall_head_of`)."""
+  p.add_argument('--fall-head', default=None, metavar='PATH',
+                 help='a fall head (.npz) of this model: model episodes also '
+                 'end with its fall probability (zsl train fits one there '
+                 'from --data if the file is missing)')
+
+
+def fall_head_of(args, model, dataset=None):
+  """The ``--fall-head`` file's head (None without the flag); fitted on
+  ``dataset`` (its rows split 20 : 1 for the held-out record) and written
+  there if the file is missing and a dataset is given."""
+  path = getattr(args, 'fall_head', None)
+  if not path:
+    return None
+  from zsl_jax.selfmodel.fall_head import FallHead, fit_fall_head
+  if os.path.exists(path):
+    head = FallHead.load(path)
+    head.check(model)
+    return head
+  if dataset is None:
+    raise FileNotFoundError(f'--fall-head {path} does not exist; pass --data '
+                            '(the model\'s training data) to fit it there')
+  train, val = dataset.split(num_val_envs=max(1, round(dataset.num_envs /
+                                                         21)))
+  head, record = fit_fall_head(model, train, val)
+  head.save(path, record)
+  print(f'fall head: held-out AUC {record["val_auc"]}, fall rate '
+        f'{record["val_fall_rate"]:.4f} per step -> {path}')
+  return head
+
+
 def check_ensemble_options(env_options: dict[str, Any], members: int
                            ) -> None:
   """Raises ValueError if an option that reads the members' disagreement is
@@ -164,6 +196,7 @@ def register(sub) -> None:
                  help='learning-curve evaluations on the real robot instead '
                  'of in the model (slower: MJX physics)')
   add_model_env_args(p)
+  add_fall_head_arg(p)
   _add_ppo_args(p)
   p.set_defaults(func=run_train)
 
@@ -177,6 +210,7 @@ def register(sub) -> None:
   p.add_argument('--model', default=None,
                  help='self-model: also report the return it predicts')
   add_model_env_args(p, member_only=True)
+  add_fall_head_arg(p)
   p.add_argument('--episodes', type=positive_int, default=16)
   p.add_argument('--episode-length', type=positive_int, default=None)
   p.add_argument('--seed', type=int, default=0)
@@ -320,8 +354,10 @@ def run_train(args) -> int:
   model = _load_model(args.model)
   robot = args.robot or model.config.robot
   dataset = data_lib.load(args.data) if args.data else None
+  head = fall_head_of(args, model, dataset)
   env = ModelEnv(model, robot, args.task, reset=args.reset, dataset=dataset,
-                 **model_env_options(args))
+                 **model_env_options(args),
+                 **({'fall_head': head} if head is not None else {}))
   config = _ppo_config(robot, args)
   out = args.out or os.path.join(
       os.path.dirname(os.path.abspath(args.model.rstrip('/'))),
@@ -340,11 +376,17 @@ def run_train(args) -> int:
 def run_eval(args) -> int:
   from zsl_jax.policy.evaluate import evaluate, json_summary
   model = _load_model(args.model) if args.model else None
+  options = model_env_options(args)
+  if args.fall_head:
+    if model is None:
+      raise ValueError('--fall-head needs --model: it is part of the '
+                       'model\'s forecast')
+    options['fall_head'] = fall_head_of(args, model)
   res = json_summary(evaluate(args.policy, args.robot, args.task,
                               episodes=args.episodes, seed=args.seed,
                               episode_length=args.episode_length,
                               self_model=model,
-                              model_env_options=model_env_options(args)))
+                              model_env_options=options))
   text = json.dumps(res, indent=1)
   print(text)
   if args.out:

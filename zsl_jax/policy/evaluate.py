@@ -205,7 +205,10 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
     options = dict(model_env_options or {})
     results['model'], arrays['model'] = _model_rollout(
         policy, robot, task, self_model, options, state0.obs, rng, k_roll, T)
-    results['model_env_options'] = options
+    # A fall head is an object: its record says what it is, not its arrays.
+    results['model_env_options'] = {
+        k: v.describe() if hasattr(v, 'describe') else v
+        for k, v in options.items()}
     results['transfer_gap'] = (results['model']['return_mean']
                                - results['policy']['return_mean'])
     results['replay'] = replay_error(self_model, arrays['policy'],

@@ -41,7 +41,15 @@ they do not):
 * ``dataset_starts``: this fraction of episodes starts from a state of the
   dataset (any state the model was fit on), the rest from real resets.
 
-Two options need no ensemble:
+Three options need no ensemble:
+
+* ``fall_head``: a :class:`~zsl_jax.selfmodel.fall_head.FallHead` fit on
+  this model; each step the episode also ends, as a fall, with the head's
+  probability given the model's hidden state. A squared-error model
+  predicts the mean future, and the mean of many chaotic falls is no fall
+  (ant's forecasts never fell, session 58); the head keeps the falls'
+  rate and, where the hidden state tells them, their timing. The draw uses
+  the env's key; ``fall_penalty`` charges these falls too.
 
 * ``fall_penalty``: reward -= this on the step where the model's robot
   falls (the episode still ends there). Under a disagreement penalty every
@@ -237,6 +245,9 @@ class ModelEnv(brax_base.Env):
     fall_margin: (height, pitch) >= 0 by which the healthy ranges of the
       robot's fall rule narrow at both finite ends, in the model only (see
       the module docstring); (0, 0): the robot's rule.
+    fall_head: a ``FallHead`` fit on this model (``fit_fall_head``): the
+      episode also ends with its probability each step; None: only the
+      fall rule on the predicted state ends it.
 
   Raises:
     ValueError: unknown task, reset mode or member mode, an uncertainty
@@ -252,7 +263,8 @@ class ModelEnv(brax_base.Env):
                disagreement_threshold: float | None = None,
                halt_penalty: float = 0.0, dataset_starts: float = 0.0,
                fall_margin: Sequence[float] = (0.0, 0.0),
-               fall_penalty: float = 0.0, reward_penalty: float = 0.0):
+               fall_penalty: float = 0.0, reward_penalty: float = 0.0,
+               fall_head=None):
     if reset not in RESETS:
       raise ValueError(f'reset must be one of {RESETS}, got {reset!r}')
     if member not in MEMBERS:
@@ -318,6 +330,9 @@ class ModelEnv(brax_base.Env):
                                    else float(disagreement_threshold))
     self.halt_penalty = float(halt_penalty)
     self.fall_penalty = float(fall_penalty)
+    if fall_head is not None:
+      fall_head.check(self_model)
+    self.fall_head = fall_head
     self.dataset_starts = float(dataset_starts)
     self._starts = self._data_states = None
     if reset == 'dataset' or dataset_starts > 0:
@@ -334,8 +349,9 @@ class ModelEnv(brax_base.Env):
           np.asarray(dataset.obs, np.float32).reshape(-1, self.spec.size))
     # Randomness inside the env (a key in info) only where an option needs
     # it: a single model with the defaults keeps brax's state as it was.
-    self._needs_key = (self._ensemble and num_members > 1 and
-                       member != 'mean') or dataset_starts > 0
+    self._needs_key = ((self._ensemble and num_members > 1 and
+                        member != 'mean') or dataset_starts > 0 or
+                       fall_head is not None)
     z_index = self.spec.index('z')
     self._z = z_index
     self._vx = self.spec.index(self.spec.forward)
@@ -457,11 +473,20 @@ class ModelEnv(brax_base.Env):
     task_reward, done = envs_lib.reward_and_done(self._task, self.ctx,
                                                  state.obs, action, pred)
     task_reward = jnp.where(finite, task_reward, 0.0)
+    # A fall by the rule: a diverging model's end is not the robot's.
+    fell = jnp.logical_and(finite, envs_lib.fallen(self.ctx, pred))
+    fall_prob = None
+    if self.fall_head is not None:
+      # Its own stream, derived from the member draw's key, so that the
+      # other options' draws stay what they were without a head.
+      fall_prob = jnp.where(finite, self.fall_head.prob(hidden), 0.0)
+      drawn = jax.random.uniform(jax.random.fold_in(k_member, 0xFA11)
+                                 ) < fall_prob
+      fell = jnp.logical_or(fell, drawn)
+      done = jnp.maximum(done, drawn.astype(done.dtype))
     done = jnp.where(finite, done, 1.0)
     reward = task_reward
     if self.fall_penalty:
-      # Only a fall by the rule: a diverging model's end is not the robot's.
-      fell = jnp.logical_and(finite, envs_lib.fallen(self.ctx, pred))
       reward = reward - self.fall_penalty * fell.astype(jnp.float32)
     if self.disagreement_penalty:
       reward = reward - self.disagreement_penalty * disagreement_excess(
@@ -498,12 +523,12 @@ class ModelEnv(brax_base.Env):
     # scan carries need one pytree structure.
     metrics = dict(state.metrics,
                    **self._metrics(position, task_reward, disagreement,
-                                   halted, spread))
+                                   halted, spread, fall_prob))
     return state.replace(pipeline_state=ps, obs=pred, reward=reward, done=done,
                          metrics=metrics, info=info)
 
   def _metrics(self, position, task_reward, disagreement=None, halted=None,
-               spread=None):
+               spread=None, fall_prob=None):
     # The real env's keys, so model and MJX training report alike; an
     # ensemble adds its disagreement (and, with a threshold, the halts).
     out = {'x_position': position[0], 'y_position': position[1],
@@ -514,6 +539,9 @@ class ModelEnv(brax_base.Env):
     if self.reward_penalty:
       out['reward_spread'] = (jnp.zeros((), jnp.float32) if spread is None
                               else spread)
+    if self.fall_head is not None:
+      out['fall_prob'] = (jnp.zeros((), jnp.float32) if fall_prob is None
+                          else fall_prob)
     if self.disagreement_threshold is not None:
       out['halted'] = (jnp.zeros((), jnp.float32) if halted is None else
                        halted.astype(jnp.float32))

@@ -14,6 +14,10 @@ in for the robot (``zsl_jax.policy`` trains inside it)::
                               out_dir='runs/ant/ensemble')
   ens = load('runs/ant/ensemble')
   members = ens.imagine_members(states0, actions)   # [K, B, T, D]
+
+  # The probability that the model's robot falls on a step (ModelEnv's
+  # fall_head), fit on the frozen model's own open loops.
+  head, record = fit_fall_head(ens, train, val)
 """
 
 from zsl_jax.selfmodel.model import SelfModel, SelfModelConfig
@@ -24,8 +28,11 @@ from zsl_jax.selfmodel.evaluation import evaluate
 from zsl_jax.selfmodel.ensemble import (EnsembleModel, disagreement,
                                         disagreement_stats, fit_ensemble,
                                         load)
+from zsl_jax.selfmodel.fall_head import (FallHead, FallHeadConfig,
+                                         fit_fall_head)
 
-__all__ = ['EnsembleModel', 'FitConfig', 'Normalizer', 'SelfModel',
+__all__ = ['EnsembleModel', 'FallHead', 'FallHeadConfig', 'FitConfig',
+           'Normalizer', 'SelfModel',
            'SelfModelConfig', 'disagreement', 'disagreement_stats',
-           'epoch_line', 'evaluate', 'fit', 'fit_ensemble', 'fit_outcome',
-           'load']
+           'epoch_line', 'evaluate', 'fit', 'fit_ensemble',
+           'fit_fall_head', 'fit_outcome', 'load']

@@ -1,0 +1,308 @@
+"""A fall head: the probability that the model's robot falls on a step.
+
+A self-model trained with a squared error predicts the *mean* next state.
+Where a fall's timing is chaotic (ant: random actions fling the base up to
+a metre and it drops through the floor, median 73 steps from a reset), the
+mean of many futures never falls: session 58 found the heading-frame ant
+ensembles forecast no fall in 200 steps for 64 of 64 random-action episodes
+that fell in MJX, so a policy's forecast runs 200 steps where MJX's ends
+after 60 to 100. The open loop's hidden state still knows a fall is near (a
+logistic regression on it tells the fall step apart at a held-out AUC of
+0.83), so this head learns that probability, as Dreamer's continue
+predictor does, and ``ModelEnv(fall_head=...)`` ends episodes with it.
+
+The head is a logistic regression on the self-model's open-loop hidden state
+(the GRU state and the state estimate of every member, standardised), fit
+after the self-model, which stays frozen: its features are what the model
+env will compute, open loops from a corrector step on a real state. Labels
+are the data's ``terminated`` flags (a fall, not the time limit), each
+window counted up to its first episode end.
+
+Example::
+
+  head, record = fit_fall_head(model, train, val)
+  head.save('runs/ant/ensemble/fall_head.npz')
+  env = ModelEnv(model, 'ant', fall_head=FallHead.load(...))
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import os
+from typing import Any
+
+import jax
+import jax.numpy as jnp
+import numpy as np
+import optax
+from flax import struct
+
+from zsl_jax import data as data_lib
+
+
+@struct.dataclass
+class FallHead:
+  """p(fall on this step | the model's hidden state after predicting it).
+
+  Attributes:
+    w: [F] weights on the standardised features.
+    b: [] bias.
+    mean, std: [F] the features' standardisation (from the fit's windows).
+    num_members: K of the model it was fit on (1: a single model).
+    ensemble: whether that model was an ``EnsembleModel`` (its hidden state
+      has a leading member axis, even at K = 1). A head is refused for a
+      model of another shape.
+  """
+
+  w: jax.Array
+  b: jax.Array
+  mean: jax.Array
+  std: jax.Array
+  num_members: int = struct.field(pytree_node=False, default=1)
+  ensemble: bool = struct.field(pytree_node=False, default=False)
+
+  def logit(self, hidden: dict[str, jax.Array]) -> jax.Array:
+    """The fall logit of a hidden state ([...] for leading dims [...])."""
+    return ((features(hidden, self.ensemble) - self.mean) / self.std
+            ) @ self.w + self.b
+
+  def prob(self, hidden: dict[str, jax.Array]) -> jax.Array:
+    """The fall probability, in (0, 1), shape of the hidden's batch."""
+    return jax.nn.sigmoid(self.logit(hidden))
+
+  def describe(self) -> dict[str, Any]:
+    """What a JSON record says of the head (its arrays stay in its file)."""
+    return {'fall_head': True, 'features': int(self.w.shape[0]),
+            'num_members': self.num_members, 'ensemble': self.ensemble}
+
+  def save(self, path: str, record: dict[str, Any] | None = None) -> str:
+    """Writes the head (and its fit record) to an .npz file."""
+    meta = json.dumps({'num_members': self.num_members,
+                       'ensemble': self.ensemble, 'record': record or {}})
+    tmp = path + '.tmp.npz'
+    np.savez(tmp, w=np.asarray(self.w), b=np.asarray(self.b),
+             mean=np.asarray(self.mean), std=np.asarray(self.std),
+             meta=np.asarray(meta))
+    os.replace(tmp, path)
+    return path
+
+  @classmethod
+  def load(cls, path: str) -> 'FallHead':
+    with np.load(path) as f:
+      meta = json.loads(str(f['meta']))
+      return cls(w=jnp.asarray(f['w']), b=jnp.asarray(f['b']),
+                 mean=jnp.asarray(f['mean']), std=jnp.asarray(f['std']),
+                 num_members=int(meta['num_members']),
+                 ensemble=bool(meta['ensemble']))
+
+  @staticmethod
+  def record_of(path: str) -> dict[str, Any]:
+    """The fit record saved with a head."""
+    with np.load(path) as f:
+      return json.loads(str(f['meta']))['record']
+
+  def check(self, self_model) -> None:
+    """Raises ValueError if this head was fit on another shape of model."""
+    k = int(getattr(self_model, 'num_members', 1))
+    size = feature_size(self_model)
+    if (k, _is_ensemble(self_model), size) != (
+        self.num_members, self.ensemble, self.w.shape[0]):
+      raise ValueError(
+          f'this fall head was fit on a model of {self.num_members} '
+          f'member(s) and {self.w.shape[0]} features; this model has {k} and '
+          f'{size}: fit a head for it (fit_fall_head)')
+
+
+def _is_ensemble(self_model) -> bool:
+  return hasattr(self_model, 'predict_members')
+
+
+def feature_size(self_model) -> int:
+  """F: every member's GRU state and state estimate."""
+  c = self_model.config
+  return int(getattr(self_model, 'num_members', 1)) * (c.hidden_size +
+                                                       c.state_size)
+
+
+def features(hidden: dict[str, jax.Array], ensemble: bool) -> jax.Array:
+  """[..., F] features of a hidden state: {'gru': [..., H], 'state':
+  [..., D]}, with a leading member axis [K, ...] for an ensemble, whose
+  members' features are concatenated."""
+  x = jnp.concatenate([hidden['gru'], hidden['state']], axis=-1)
+  if ensemble:
+    x = jnp.moveaxis(x, 0, -2)               # [..., K, H + D]
+    x = x.reshape(x.shape[:-2] + (-1,))
+  return x
+
+
+def open_loop_features(self_model, s0: jax.Array, actions: jax.Array
+                       ) -> jax.Array:
+  """The head's features along open loops, as the model env steps them.
+
+  Args:
+    s0: [B, D] real first states, raw units.
+    actions: [B, T, A].
+
+  Returns:
+    [B, T, F]: the features after predicting each step 1..T.
+  """
+  ensemble = _is_ensemble(self_model)
+  h = self_model.observe(self_model.init_hidden(s0.shape[:-1]), s0)
+
+  def step(h, a):
+    h, _ = self_model.predict(h, a)
+    return h, features(h, ensemble)
+
+  _, xs = jax.lax.scan(step, h, jnp.moveaxis(actions, 1, 0))
+  return jnp.moveaxis(xs, 0, 1)
+
+
+@dataclasses.dataclass(frozen=True)
+class FallHeadConfig:
+  """How the head is fit.
+
+  Attributes:
+    seq_len: open-loop window length (the model env's episodes run longer;
+      the hidden state's statistics settle within a few tens of steps).
+    batch_size: windows per update.
+    steps: Adam updates.
+    learning_rate: Adam's.
+    l2: weight on |w|^2. With K members' features a head overfits: on
+      ant's K = 3 heading-frame fit the held-out cross-entropy was 2 %
+      above a constant's at 1e-4, 4 % below at 1e-3 and 9 % below at
+      1e-2 (AUC 0.71, 0.72, 0.73); a single model's moved less than 1 %
+      between them (session 58).
+    stat_windows: windows of the standardisation's statistics.
+    val_windows: at most this many validation windows for the record.
+    seed: window draws.
+  """
+
+  seq_len: int = 50
+  batch_size: int = 256
+  steps: int = 1500
+  learning_rate: float = 1e-2
+  l2: float = 1e-2
+  stat_windows: int = 1024
+  val_windows: int = 2048
+  seed: int = 0
+
+
+def _windows(dataset, n: int, rng: np.random.Generator, count: int | None):
+  from zsl_jax.selfmodel.training import all_starts
+  starts = all_starts(dataset, n)
+  if not len(starts):
+    raise ValueError(f'no window of {n} steps in the data (rows of '
+                     f'{dataset.steps_per_env} steps): lower seq_len')
+  if count is not None and count < len(starts):
+    starts = starts[rng.choice(len(starts), count, replace=False)]
+  s0, acts, _ = dataset.windows(starts, n)
+  labels = np.stack([dataset.terminated[e, t:t + n] for e, t in starts])
+  mask = np.asarray(data_lib.window_mask(dataset.dones, starts, n))
+  return s0, acts, labels.astype(np.float32), mask.astype(np.float32)
+
+
+def _auc(score: np.ndarray, label: np.ndarray) -> float | None:
+  pos = label > 0.5
+  npos, nneg = int(pos.sum()), int((~pos).sum())
+  if not npos or not nneg:
+    return None
+  ranks = np.empty(len(score))
+  ranks[np.argsort(score, kind='stable')] = np.arange(1, len(score) + 1)
+  return float((ranks[pos].sum() - npos * (npos + 1) / 2) / (npos * nneg))
+
+
+def fit_fall_head(self_model, train, val=None,
+                  config: FallHeadConfig = FallHeadConfig()
+                  ) -> tuple[FallHead, dict[str, Any]]:
+  """Fits the fall head of a frozen self-model (single or ensemble).
+
+  Args:
+    self_model: the fitted ``SelfModel`` or ``EnsembleModel``.
+    train: the ``Dataset`` it was fit on (its falls are the labels).
+    val: held-out data for the record (None: no held-out figures).
+    config: the fit's settings.
+
+  Returns:
+    (the head, a record: the falls' rate per counted step, the held-out
+    AUC, cross-entropy against a constant at the base rate, mean predicted
+    probability and its mean at the falls).
+  """
+  n = config.seq_len
+  rng = np.random.default_rng(config.seed)
+  # The model and the data go in as arguments, not as closed-over
+  # constants that XLA would fold into the program.
+  jfeats = jax.jit(open_loop_features)
+  feats = lambda s0, a: jfeats(self_model, s0, a)  # noqa: E731
+  k = int(getattr(self_model, 'num_members', 1))
+  # Standardisation from a first draw of windows, counted steps only.
+  s0, acts, y, m = _windows(train, n, rng, config.stat_windows)
+  x = np.asarray(feats(jnp.asarray(s0), jnp.asarray(acts)))
+  xc = x[m > 0]
+  mean, std = xc.mean(0), xc.std(0) + 1e-6
+  rate = float((y * m).sum() / max(m.sum(), 1))
+  if rate <= 0:
+    raise ValueError('no fall in the training windows: nothing to learn '
+                     '(a robot that never falls needs no fall head)')
+  from zsl_jax.selfmodel.training import all_starts
+  starts = jnp.asarray(all_starts(train, n))
+  arrays = tuple(jnp.asarray(a) for a in (train.obs, train.actions,
+                                          train.next_obs, train.dones,
+                                          train.terminated))
+  mean_j, std_j = jnp.asarray(mean), jnp.asarray(std)
+  params = {'w': jnp.zeros(mean.shape, jnp.float32),
+            'b': jnp.asarray(np.log(rate / (1 - rate)), jnp.float32)}
+  opt = optax.adam(config.learning_rate)
+
+  def loss_fn(p, x, y, m):
+    z = ((x - mean_j) / std_j) @ p['w'] + p['b']
+    bce = optax.sigmoid_binary_cross_entropy(z, y)
+    return (bce * m).sum() / jnp.maximum(m.sum(), 1) + config.l2 * jnp.sum(
+        p['w'] ** 2)
+
+  @jax.jit
+  def update(p, opt_state, key, model, arrays, starts):
+    obs, actions, next_obs, dones, term = arrays
+    idx = jax.random.randint(key, (config.batch_size,), 0, starts.shape[0])
+    st = starts[idx]
+    s0, a, _ = data_lib.gather_windows(obs, actions, next_obs, st, n)
+    y = jax.vmap(lambda s: jax.lax.dynamic_slice_in_dim(
+        term[s[0]], s[1], n))(st).astype(jnp.float32)
+    m = data_lib.window_mask(dones, st, n).astype(jnp.float32)
+    x = jax.lax.stop_gradient(open_loop_features(model, s0, a))
+    loss, g = jax.value_and_grad(loss_fn)(p, x, y, m)
+    u, opt_state = opt.update(g, opt_state, p)
+    return optax.apply_updates(p, u), opt_state, loss
+
+  opt_state = opt.init(params)
+  key = jax.random.PRNGKey(config.seed)
+  for _ in range(config.steps):
+    key, sub = jax.random.split(key)
+    params, opt_state, loss = update(params, opt_state, sub, self_model,
+                                     arrays, starts)
+  head = FallHead(w=params['w'], b=params['b'], mean=mean_j, std=std_j,
+                  num_members=k, ensemble=_is_ensemble(self_model))
+  record: dict[str, Any] = {'config': dataclasses.asdict(config),
+                            'train_fall_rate': rate,
+                            'train_loss': float(loss), 'num_members': k}
+  if val is not None:
+    s0, acts, y, m = _windows(val, n, rng, config.val_windows)
+    x = feats(jnp.asarray(s0), jnp.asarray(acts))
+    z = np.asarray(((x - mean_j) / std_j) @ head.w + head.b)[m > 0]
+    yv = y[m > 0]
+    p = 1 / (1 + np.exp(-z))
+    vrate = float(yv.mean())
+    eps = 1e-7
+
+    def bce(q):
+      q = np.clip(q, eps, 1 - eps)
+      return float(-(yv * np.log(q) + (1 - yv) * np.log(1 - q)).mean())
+
+    record.update({
+        'val_fall_rate': vrate, 'val_auc': _auc(z, yv),
+        'val_bce': bce(p), 'val_bce_constant': bce(np.full_like(p, rate)),
+        'val_mean_prob': float(p.mean()),
+        'val_prob_at_falls': (float(p[yv > 0.5].mean()) if (yv > 0.5).any()
+                              else None),
+        'val_steps': int(len(yv))})
+  return head, record

@@ -99,6 +99,10 @@ def test_save_load_and_shape_check(tmp_path, model, fitted):
   ens = EnsembleModel.from_members([model, model])
   with pytest.raises(ValueError, match='fit a head for it'):
     ModelEnv(ens, ROBOT, 'walk', fall_head=head)
+  # Another model of the same shape: its hidden states mean other things.
+  other = SelfModel.create(model.config, jax.random.PRNGKey(9))
+  with pytest.raises(ValueError, match='another self-model'):
+    ModelEnv(other, ROBOT, 'walk', fall_head=back)
 
 
 def _planted(model, bias: float, ensemble: bool = False) -> FallHead:

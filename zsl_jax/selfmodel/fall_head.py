@@ -53,6 +53,9 @@ class FallHead:
     ensemble: whether that model was an ``EnsembleModel`` (its hidden state
       has a leading member axis, even at K = 1). A head is refused for a
       model of another shape.
+    model_id: :func:`model_fingerprint` of that model ('' if unknown): a
+      head is refused for another model of the same shape too, whose hidden
+      states mean something else.
   """
 
   w: jax.Array
@@ -61,6 +64,7 @@ class FallHead:
   std: jax.Array
   num_members: int = struct.field(pytree_node=False, default=1)
   ensemble: bool = struct.field(pytree_node=False, default=False)
+  model_id: str = struct.field(pytree_node=False, default='')
 
   def logit(self, hidden: dict[str, jax.Array]) -> jax.Array:
     """The fall logit of a hidden state ([...] for leading dims [...])."""
@@ -79,7 +83,8 @@ class FallHead:
   def save(self, path: str, record: dict[str, Any] | None = None) -> str:
     """Writes the head (and its fit record) to an .npz file."""
     meta = json.dumps({'num_members': self.num_members,
-                       'ensemble': self.ensemble, 'record': record or {}})
+                       'ensemble': self.ensemble, 'model_id': self.model_id,
+                       'record': record or {}})
     tmp = path + '.tmp.npz'
     np.savez(tmp, w=np.asarray(self.w), b=np.asarray(self.b),
              mean=np.asarray(self.mean), std=np.asarray(self.std),
@@ -94,7 +99,8 @@ class FallHead:
       return cls(w=jnp.asarray(f['w']), b=jnp.asarray(f['b']),
                  mean=jnp.asarray(f['mean']), std=jnp.asarray(f['std']),
                  num_members=int(meta['num_members']),
-                 ensemble=bool(meta['ensemble']))
+                 ensemble=bool(meta['ensemble']),
+                 model_id=str(meta.get('model_id', '')))
 
   @staticmethod
   def record_of(path: str) -> dict[str, Any]:
@@ -112,6 +118,19 @@ class FallHead:
           f'this fall head was fit on a model of {self.num_members} '
           f'member(s) and {self.w.shape[0]} features; this model has {k} and '
           f'{size}: fit a head for it (fit_fall_head)')
+    if self.model_id and self.model_id != model_fingerprint(self_model):
+      raise ValueError('this fall head was fit on another self-model (its '
+                       'params differ): fit a head for this one '
+                       '(fit_fall_head)')
+
+
+def model_fingerprint(self_model) -> str:
+  """A short hash of a self-model's params (which model a head reads)."""
+  import hashlib
+  h = hashlib.sha256()
+  for leaf in jax.tree_util.tree_leaves(self_model.params):
+    h.update(np.ascontiguousarray(np.asarray(leaf)).tobytes())
+  return h.hexdigest()[:16]
 
 
 def _is_ensemble(self_model) -> bool:
@@ -281,7 +300,8 @@ def fit_fall_head(self_model, train, val=None,
     params, opt_state, loss = update(params, opt_state, sub, self_model,
                                      arrays, starts)
   head = FallHead(w=params['w'], b=params['b'], mean=mean_j, std=std_j,
-                  num_members=k, ensemble=_is_ensemble(self_model))
+                  num_members=k, ensemble=_is_ensemble(self_model),
+                  model_id=model_fingerprint(self_model))
   record: dict[str, Any] = {'config': dataclasses.asdict(config),
                             'train_fall_rate': rate,
                             'train_loss': float(loss), 'num_members': k}

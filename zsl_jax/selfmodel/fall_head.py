@@ -1,15 +1,16 @@
 """A fall head: the probability that the model's robot falls on a step.
 
 A self-model trained with a squared error predicts the *mean* next state.
-Where a fall's timing is chaotic (ant: random actions fling the base up to
-a metre and it drops through the floor, median 73 steps from a reset), the
-mean of many futures never falls: session 58 found the heading-frame ant
-ensembles forecast no fall in 200 steps for 64 of 64 random-action episodes
-that fell in MJX, so a policy's forecast runs 200 steps where MJX's ends
-after 60 to 100. The open loop's hidden state still knows a fall is near (a
-logistic regression on it tells the fall step apart at a held-out AUC of
-0.83), so this head learns that probability, as Dreamer's continue
-predictor does, and ``ModelEnv(fall_head=...)`` ends episodes with it.
+Where a fall's timing is chaotic (ant: random actions push the base up to
+about a metre and it drops through the floor, median 73 steps from a
+reset), the mean of many futures never falls. Session 58 found that ant's
+heading-frame models forecast no fall within 200 steps in any of 64
+random-action episodes, 62 of which fell in MJX, so a policy's forecast
+ran 200 steps where MJX's ended after 60 to 123. The open loop's hidden
+state still holds some of what comes (on held-out rows this head tells
+the fall step apart at an AUC of 0.69 to 0.73), so this head learns that
+probability, as Dreamer's continue predictor does, and
+``ModelEnv(fall_head=...)`` ends episodes with it.
 
 The head is a logistic regression on the self-model's open-loop hidden state
 (the GRU state and the state estimate of every member, standardised), fit

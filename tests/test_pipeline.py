@@ -15,7 +15,7 @@ def test_zsl_run_tiny(tmp_path, capsys):
   # --fit-* flags override only what they name in the preset's fit.
   argv = ['run', '--robot', 'hopper', '--tasks', 'walk,jump', '--tiny',
           '--out', out, '--no-progress', '--fit-hidden', '16',
-          '--fit-epochs', '1']
+          '--fit-epochs', '1', '--fall-head']
   assert cli.main(argv) == 0
   printed = capsys.readouterr().out
   assert '[4/4]' in printed
@@ -60,6 +60,10 @@ def test_zsl_run_tiny(tmp_path, capsys):
   for name in ('learning_curve', 'paths', 'z'):
     assert os.path.getsize(summary['plots'][name]) > 1000
   assert os.path.isdir(os.path.join(out, 'model'))
+  # --fall-head: fitted after the model, used by PPO and the forecasts.
+  assert summary['fall_head']['train_fall_rate'] > 0
+  assert os.path.exists(os.path.join(out, 'model', 'fall_head.npz'))
+  assert walk['model_env_options']['fall_head']['fall_head'] is True
 
   # A finished run is not overwritten by accident.
   assert cli.main(argv) == 2

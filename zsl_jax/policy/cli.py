@@ -238,6 +238,10 @@ def register(sub) -> None:
                  help='reuse a run folder that already has a summary.json')
   from zsl_jax.selfmodel.cli import add_config_args, add_ensemble_args
   add_ensemble_args(p)
+  p.add_argument('--fall-head', action='store_true',
+                 help='after the fit, fit the model a fall head on the same '
+                 'data (MODEL/fall_head.npz) and end model episodes with '
+                 'its fall probability, in PPO and in the forecasts')
   add_config_args(p.add_argument_group(
       'self-model fit (override the preset\'s sizes; see zsl fit)'),
       prefix='fit-', ensemble=False)
@@ -481,12 +485,31 @@ def run_pipeline(args) -> int:
         f'({timings["fit_s"]:.0f} s'
         f'{f", resumed after epoch {resumed}" if resumed is not None else ""})')
 
+  # The fall head is part of the model's prediction: PPO's env and the
+  # forecasts both get it.
+  with_head: dict[str, Any] = {}
+  if args.fall_head:
+    from zsl_jax.selfmodel.fall_head import FallHeadConfig, fit_fall_head
+    t = time.perf_counter()
+    head_config = (FallHeadConfig(seq_len=min(50, fit_config.seq_len),
+                                  batch_size=32, steps=20, stat_windows=64,
+                                  val_windows=64)
+                   if sizes.preset == 'tiny' else FallHeadConfig())
+    head, head_record = fit_fall_head(model, train, val, head_config)
+    head_record['fit_s'] = time.perf_counter() - t
+    head.save(os.path.join(model_dir, 'fall_head.npz'), head_record)
+    summary['fall_head'] = head_record
+    with_head = {'fall_head': head}
+    print(f'[2/4] fitted the fall head: held-out AUC '
+          f'{head_record.get("val_auc")}, {head_record["fit_s"]:.0f} s')
+
   # 3. One policy per task, trained in the model.
   histories, results, artifacts, train_times = {}, {}, {}, {}
   summary['tasks_results'] = {}
   for task in args.tasks:
     t = time.perf_counter()
-    env = ModelEnv(model, args.robot, task, dataset=train, **env_options)
+    env = ModelEnv(model, args.robot, task, dataset=train, **env_options,
+                   **with_head)
     artifacts[task], histories[task] = train_policy(
         env, ppo, progress=progress,
         out_dir=os.path.join(out, f'policy_{task}'))
@@ -503,8 +526,8 @@ def run_pipeline(args) -> int:
     res = evaluate(artifact, args.robot, task, episodes=episodes,
                    seed=args.seed, episode_length=sizes.eval_episode_length,
                    self_model=model, model_env_options={
-                       k: v for k, v in env_options.items()
-                       if k == 'member'},
+                       **{k: v for k, v in env_options.items()
+                          if k == 'member'}, **with_head},
                    others={u: artifacts[u] for u in args.tasks if u != task})
     eval_s = time.perf_counter() - t
     results[task] = res

@@ -40,6 +40,7 @@ import optax
 from flax import struct
 
 from zsl_jax import data as data_lib
+from zsl_jax.selfmodel.training import all_starts
 
 
 @struct.dataclass
@@ -209,7 +210,6 @@ class FallHeadConfig:
 
 
 def _windows(dataset, n: int, rng: np.random.Generator, count: int | None):
-  from zsl_jax.selfmodel.training import all_starts
   starts = all_starts(dataset, n)
   if not len(starts):
     raise ValueError(f'no window of {n} steps in the data (rows of '
@@ -264,7 +264,6 @@ def fit_fall_head(self_model, train, val=None,
   if rate <= 0:
     raise ValueError('no fall in the training windows: nothing to learn '
                      '(a robot that never falls needs no fall head)')
-  from zsl_jax.selfmodel.training import all_starts
   starts = jnp.asarray(all_starts(train, n))
   arrays = tuple(jnp.asarray(a) for a in (train.obs, train.actions,
                                           train.next_obs, train.dones,

@@ -269,21 +269,11 @@ def get_fall_head(args, model, fit_record: dict[str, Any], train, val
   Returns:
     (the head, its fit record, with 'fit_s' and 'cached').
   """
-  from zsl_jax.selfmodel.fall_head import (FallHead, FallHeadConfig,
-                                           fit_fall_head)
-  path = os.path.join(fit_record['path'], 'fall_head.npz')
-  if os.path.exists(path):
-    head = FallHead.load(path)
-    head.check(model)
-    return head, dict(FallHead.record_of(path), cached=True)
-  config = (FallHeadConfig(seq_len=TINY['seq_len'], batch_size=32, steps=20,
-                           stat_windows=64, val_windows=64) if args.tiny
+  from zsl_jax.selfmodel.fall_head import FallHeadConfig, load_or_fit
+  config = (FallHeadConfig.tiny(TINY['seq_len']) if args.tiny
             else FallHeadConfig())
-  t0 = time.perf_counter()
-  head, record = fit_fall_head(model, train, val, config)
-  record['fit_s'] = time.perf_counter() - t0
-  head.save(path, record)
-  return head, dict(record, cached=False)
+  return load_or_fit(os.path.join(fit_record['path'], 'fall_head.npz'),
+                     model, train, val, config)
 
 
 # -- one configuration ---------------------------------------------------------

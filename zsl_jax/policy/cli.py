@@ -128,20 +128,17 @@ def fall_head_of(args, model, dataset=None):
   path = getattr(args, 'fall_head', None)
   if not path:
     return None
-  from zsl_jax.selfmodel.fall_head import FallHead, fit_fall_head
-  if os.path.exists(path):
-    head = FallHead.load(path)
-    head.check(model)
-    return head
-  if dataset is None:
+  from zsl_jax.selfmodel.fall_head import load_or_fit
+  if dataset is None and not os.path.exists(path):
     raise FileNotFoundError(f'--fall-head {path} does not exist; pass --data '
                             '(the model\'s training data) to fit it there')
-  train, val = dataset.split(num_val_envs=max(1, round(dataset.num_envs /
-                                                         21)))
-  head, record = fit_fall_head(model, train, val)
-  head.save(path, record)
-  print(f'fall head: held-out AUC {record["val_auc"]}, fall rate '
-        f'{record["val_fall_rate"]:.4f} per step -> {path}')
+  train, val = (dataset.split(num_val_envs=max(1, round(dataset.num_envs /
+                                                          21)))
+                if dataset is not None else (None, None))
+  head, record = load_or_fit(path, model, train, val)
+  if not record['cached']:
+    print(f'fall head: held-out AUC {record["val_auc"]}, fall rate '
+          f'{record["val_fall_rate"]:.4f} per step -> {path}')
   return head
 
 
@@ -489,15 +486,13 @@ def run_pipeline(args) -> int:
   # forecasts both get it.
   with_head: dict[str, Any] = {}
   if args.fall_head:
-    from zsl_jax.selfmodel.fall_head import FallHeadConfig, fit_fall_head
-    t = time.perf_counter()
-    head_config = (FallHeadConfig(seq_len=min(50, fit_config.seq_len),
-                                  batch_size=32, steps=20, stat_windows=64,
-                                  val_windows=64)
+    from zsl_jax.selfmodel.fall_head import FallHeadConfig, fit_and_save
+    # Fit anew: a resumed model fit changed the model an old head read.
+    head_config = (FallHeadConfig.tiny(fit_config.seq_len)
                    if sizes.preset == 'tiny' else FallHeadConfig())
-    head, head_record = fit_fall_head(model, train, val, head_config)
-    head_record['fit_s'] = time.perf_counter() - t
-    head.save(os.path.join(model_dir, 'fall_head.npz'), head_record)
+    head, head_record = fit_and_save(
+        model, train, val, head_config,
+        os.path.join(model_dir, 'fall_head.npz'))
     summary['fall_head'] = head_record
     with_head = {'fall_head': head}
     print(f'[2/4] fitted the fall head: held-out AUC '

@@ -31,6 +31,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import os
+import time
 from typing import Any
 
 import jax
@@ -208,6 +209,13 @@ class FallHeadConfig:
   val_windows: int = 2048
   seed: int = 0
 
+  @classmethod
+  def tiny(cls, seq_len: int) -> 'FallHeadConfig':
+    """Smoke-test sizes (seconds on a CPU) for a fit of ``seq_len``-step
+    windows."""
+    return cls(seq_len=min(cls.seq_len, seq_len), batch_size=32, steps=20,
+               stat_windows=64, val_windows=64)
+
 
 def _windows(dataset, n: int, rng: np.random.Generator, count: int | None):
   starts = all_starts(dataset, n)
@@ -326,3 +334,37 @@ def fit_fall_head(self_model, train, val=None,
                               else None),
         'val_steps': int(len(yv))})
   return head, record
+
+
+def fit_and_save(self_model, train, val, config: FallHeadConfig, path: str
+                 ) -> tuple[FallHead, dict[str, Any]]:
+  """:func:`fit_fall_head`, timed ('fit_s' in the record), written to
+  ``path`` with its record."""
+  t0 = time.perf_counter()
+  head, record = fit_fall_head(self_model, train, val, config)
+  record['fit_s'] = time.perf_counter() - t0
+  head.save(path, record)
+  return head, record
+
+
+def load_or_fit(path: str, self_model, train, val=None,
+                config: FallHeadConfig = FallHeadConfig()
+                ) -> tuple[FallHead, dict[str, Any]]:
+  """The head at ``path`` (checked against ``self_model``), else one fit on
+  ``train`` and written there.
+
+  Raises:
+    FileNotFoundError: no file and no ``train`` data to fit on.
+
+  Returns:
+    (the head, its record, with 'cached': whether it was read from ``path``).
+  """
+  if os.path.exists(path):
+    head = FallHead.load(path)
+    head.check(self_model)
+    return head, dict(FallHead.record_of(path), cached=True)
+  if train is None:
+    raise FileNotFoundError(f'no fall head at {path}, and no data to fit '
+                            'one on')
+  head, record = fit_and_save(self_model, train, val, config, path)
+  return head, dict(record, cached=False)

@@ -108,6 +108,29 @@ def test_transfer_option_flags(tmp_path):
   assert all('--velocity-frame heading' in line for line in every)
 
 
+@pytest.mark.parametrize('parallel', ['0', '1'])
+def test_transfer_parallel_options(tmp_path, parallel):
+  # PARALLEL=1: the ensemble's options run side by side (each starts before
+  # any ends); by default one after another.
+  calls = tmp_path / 'calls.txt'
+  body = (f'case "$*" in *--prepare*) exit 0;; *transfer.py*--option*) ;; '
+          f'*) exit 0;; esac\n'
+          f'echo start >> {calls}; sleep 1; echo end >> {calls}')
+  env = dict(os.environ, O=str(tmp_path / 'o'), OUT=str(tmp_path / 'out'),
+             SNAPSHOT_S='0', ROBOTS='ant', TINY='1', PARALLEL=parallel,
+             OPTIONS='penalty penalty:--fall-head threshold',
+             PATH=_stub_python(tmp_path, body))
+  proc = subprocess.run(['bash', str(COMMON.parent / 'transfer.sh')], env=env,
+                        capture_output=True, text=True, timeout=60)
+  assert proc.returncode == 0, proc.stdout + proc.stderr
+  events = calls.read_text().split()
+  assert events.count('start') == 3 and events.count('end') == 3
+  if parallel == '1':
+    assert events[:3] == ['start'] * 3
+  else:
+    assert events == ['start', 'end'] * 3
+
+
 def test_data_efficiency_flags(tmp_path):
   # data_efficiency.sh: FLAGS reach the baselines and the model runs, EXTRA
   # the model runs only.

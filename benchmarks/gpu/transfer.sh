@@ -13,6 +13,8 @@
 # fitted models (transfer.py --ppo-seed; the table's rows average them).
 # FLAGS go to every transfer.py command, e.g. FLAGS="--velocity-frame heading"
 # (its data, models and default labels are then apart from the world frame's).
+# PARALLEL=1 runs the ensemble's options side by side on the card instead of
+# one after another (session 58's call ran out of time with them in series).
 source "$(dirname "$0")/common.sh"
 ROBOTS=${ROBOTS:-hopper halfcheetah ant}
 OPTIONS=${OPTIONS:-single single:--action-correlation=0,0.9 threshold dataset_starts}
@@ -38,7 +40,11 @@ for r in $ROBOTS; do
     tx --robot $r --prepare --option single > $O/prep_${r}_single.log 2>&1   # collects the data too
     (
       tx --robot $r --prepare --option mean > $O/prep_${r}_mean.log 2>&1
-      for spec in $OPTIONS; do [ "${spec%%:*}" = single ] || option $r $spec; done
+      for spec in $OPTIONS; do
+        [ "${spec%%:*}" = single ] && continue
+        if [ "${PARALLEL:-0}" = 1 ]; then option $r $spec & else option $r $spec; fi
+      done
+      wait
     ) &
     for spec in $OPTIONS; do [ "${spec%%:*}" = single ] && option $r $spec; done
     wait

@@ -113,8 +113,9 @@ def test_transfer_parallel_options(tmp_path, parallel):
   # PARALLEL=1: the ensemble's options run side by side (each starts before
   # any ends); by default one after another.
   calls = tmp_path / 'calls.txt'
-  body = (f'case "$*" in *--prepare*) exit 0;; *transfer.py*--option*) ;; '
-          f'*) exit 0;; esac\n'
+  prep = tmp_path / 'prepare.txt'
+  body = (f'case "$*" in *--prepare*) echo "$*" >> {prep}; exit 0;; '
+          f'*transfer.py*--option*) ;; *) exit 0;; esac\n'
           f'echo start >> {calls}; sleep 1; echo end >> {calls}')
   env = dict(os.environ, O=str(tmp_path / 'o'), OUT=str(tmp_path / 'out'),
              SNAPSHOT_S='0', ROBOTS='ant', TINY='1', PARALLEL=parallel,
@@ -125,6 +126,9 @@ def test_transfer_parallel_options(tmp_path, parallel):
   assert proc.returncode == 0, proc.stdout + proc.stderr
   events = calls.read_text().split()
   assert events.count('start') == 3 and events.count('end') == 3
+  # No option is single, so only the ensemble is fitted (and collects).
+  fits = prep.read_text().splitlines()
+  assert len(fits) == 1 and '--option mean' in fits[0], fits
   if parallel == '1':
     assert events[:3] == ['start'] * 3
   else:

@@ -2,8 +2,9 @@
 # Issues 4 and 7: why the zero-shot policies fail on the real robot (session
 # 4: every robot's model promised 10-100x what MJX gave) and which option of
 # the model env closes the gap. Per robot in ROBOTS (side by side on one GPU):
-# collect once and fit the single model, then the K = 5 ensemble and its
-# options in the background while the single model's options run; PPO walk
+# collect once and fit the single model (if an option is single), then the
+# K = 5 ensemble and its options in the background while the single model's
+# options run; PPO walk
 # under each option of OPTIONS; transfer.py's JSON per configuration
 # (skipped when it exists), the table at the end.
 #   ROBOTS="hopper halfcheetah" OPTIONS="single threshold" bash benchmarks/gpu/transfer.sh
@@ -35,9 +36,12 @@ option() {  # robot spec: the option with PPO's seed SEED, then each of PPO_SEED
     tx --robot $r --option $o "${label[@]}" ${flags[@]} --ppo-seed $p > $O/${r}_${name}_ppo$p.log 2>&1
   done
 }
+# The single model is fitted only where an option uses it (the first
+# --prepare collects the data, the single one if it runs).
+SINGLE=0; for spec in $OPTIONS; do [ "${spec%%:*}" = single ] && SINGLE=1; done
 for r in $ROBOTS; do
   (
-    tx --robot $r --prepare --option single > $O/prep_${r}_single.log 2>&1   # collects the data too
+    [ $SINGLE = 1 ] && tx --robot $r --prepare --option single > $O/prep_${r}_single.log 2>&1
     (
       tx --robot $r --prepare --option mean > $O/prep_${r}_mean.log 2>&1
       for spec in $OPTIONS; do

@@ -31,6 +31,7 @@ from zsl_jax.selfmodel import (EnsembleModel, FitConfig, SelfModel,
                                disagreement_stats, fit, fit_ensemble,
                                fit_outcome, load)
 from zsl_jax.selfmodel.ensemble import bootstrap_starts
+from zsl_jax.selfmodel.fall_head import FallHeadConfig
 
 
 
@@ -703,6 +704,9 @@ def test_transfer_benchmark_tiny(tmp_path):
   # --fall-head: fitted beside the model, in PPO's env and in the forecast.
   assert written['fall_head']['train_fall_rate'] > 0
   assert not written['fall_head']['cached']
+  # The default l2 is chosen among several on held-out windows.
+  assert len(written['fall_head']['l2_val_bce']) > 1
+  assert written['fall_head']['l2'] in FallHeadConfig().l2
   assert written['eval']['model_env_options']['fall_head']['num_members'] == 3
   assert (pathlib.Path(written['fit']['path']) / 'fall_head.npz').exists()
   for k in ('mjx_return', 'distance', 'model_predicted_return',

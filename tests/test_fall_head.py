@@ -9,6 +9,7 @@ planted rule.
 
 from __future__ import annotations
 
+import dataclasses
 import jax
 import jax.numpy as jnp
 import numpy as np
@@ -71,6 +72,25 @@ def test_head_learns_the_planted_falls(fitted):
   assert record['val_mean_prob'] == pytest.approx(record['val_fall_rate'],
                                                   rel=0.5)
   assert 0.05 < record['train_fall_rate'] < 0.15
+
+
+def test_head_chooses_its_l2_on_held_out_windows(model, fitted):
+  # A weight of 1e3 leaves a constant head (cross-entropy at the constant's),
+  # so the choice must fall on 1e-4, measured on half of the held-out
+  # windows and reported on the other half.
+  _, one = fitted
+  config = dataclasses.replace(CONFIG, l2=(1e3, 1e-4))
+  head, record = fit_fall_head(model, planted_falls(seed=0),
+                               planted_falls(num_envs=8, seed=1), config)
+  assert record['l2'] == 1e-4
+  assert record['l2_val_bce']['0.0001'] < 0.8 * record['l2_val_bce']['1000']
+  assert record['val_auc'] > 0.8, record
+  assert 0.3 * one['val_steps'] < record['val_steps'] < 0.7 * one['val_steps']
+  # The kept head is the chosen weight's: its weights are not the constant's.
+  assert float(jnp.abs(head.w).max()) > 0.1
+  assert one['l2'] == 1e-4 and 'l2_val_bce' not in one
+  with pytest.raises(ValueError, match='needs held-out'):
+    fit_fall_head(model, planted_falls(seed=0), None, config)
 
 
 def test_head_on_open_loops_matches_the_env_step(model, fitted):

@@ -190,11 +190,15 @@ class FallHeadConfig:
     batch_size: windows per update.
     steps: Adam updates.
     learning_rate: Adam's.
-    l2: weight on |w|^2. With K members' features a head overfits: on
-      ant's K = 3 heading-frame fit the held-out cross-entropy was 2 %
-      above a constant's at 1e-4, 4 % below at 1e-3 and 9 % below at
-      1e-2 (AUC 0.71, 0.72, 0.73); a single model's moved less than 1 %
-      between them (session 58).
+    l2: weight on |w|^2, or several weights: one head is fit per weight
+      (side by side, on the same windows) and the one with the lowest
+      cross-entropy on half of the held-out windows is kept, its record
+      taken on the other half. With K members' features a head overfits,
+      and how much depends on K: on ant's K = 3 heading-frame CPU fit the
+      held-out cross-entropy was 2 % above a constant's at 1e-4, 4 % below
+      at 1e-3 and 9 % below at 1e-2 (AUC 0.71, 0.72, 0.73; session 58); on
+      a K = 5 GPU fit, 1e-2 was 4 % above a constant's (AUC 0.61, session
+      59). So no one weight is the default.
     stat_windows: windows of the standardisation's statistics.
     val_windows: at most this many validation windows for the record.
     seed: window draws.
@@ -204,7 +208,7 @@ class FallHeadConfig:
   batch_size: int = 256
   steps: int = 1500
   learning_rate: float = 1e-2
-  l2: float = 1e-2
+  l2: float | tuple[float, ...] = (1e-3, 1e-2, 1e-1, 1.0)
   stat_windows: int = 1024
   val_windows: int = 2048
   seed: int = 0
@@ -254,9 +258,18 @@ def fit_fall_head(self_model, train, val=None,
   Returns:
     (the head, a record: the falls' rate per counted step, the held-out
     AUC, cross-entropy against a constant at the base rate, mean predicted
-    probability and its mean at the falls).
+    probability and its mean at the falls; with several l2 weights, the
+    chosen 'l2' and every weight's selection cross-entropy 'l2_val_bce').
+
+  Raises:
+    ValueError: no fall in the training windows, or several l2 weights and
+      no ``val`` to choose among them on.
   """
   n = config.seq_len
+  l2s = tuple(float(v) for v in np.atleast_1d(config.l2))
+  if len(l2s) > 1 and val is None:
+    raise ValueError(f'choosing the l2 weight among {l2s} needs held-out '
+                     'data (val), or give one weight')
   rng = np.random.default_rng(config.seed)
   # The model and the data go in as arguments, not as closed-over
   # constants that XLA would fold into the program.
@@ -277,15 +290,20 @@ def fit_fall_head(self_model, train, val=None,
                                           train.next_obs, train.dones,
                                           train.terminated))
   mean_j, std_j = jnp.asarray(mean), jnp.asarray(std)
-  params = {'w': jnp.zeros(mean.shape, jnp.float32),
-            'b': jnp.asarray(np.log(rate / (1 - rate)), jnp.float32)}
+  # One head per l2 weight, [L, F] and [L]: each one's loss depends on its
+  # own parameters only, so the summed loss's gradient (and Adam's
+  # elementwise step) is each head's own.
+  num_l2 = len(l2s)
+  params = {'w': jnp.zeros((num_l2,) + mean.shape, jnp.float32),
+            'b': jnp.full((num_l2,), np.log(rate / (1 - rate)), jnp.float32)}
+  l2_j = jnp.asarray(l2s, jnp.float32)
   opt = optax.adam(config.learning_rate)
 
   def loss_fn(p, x, y, m):
-    z = ((x - mean_j) / std_j) @ p['w'] + p['b']
-    bce = optax.sigmoid_binary_cross_entropy(z, y)
-    return (bce * m).sum() / jnp.maximum(m.sum(), 1) + config.l2 * jnp.sum(
-        p['w'] ** 2)
+    z = ((x - mean_j) / std_j) @ p['w'].T + p['b']          # [B, n, L]
+    bce = optax.sigmoid_binary_cross_entropy(z, y[..., None])
+    data = (bce * m[..., None]).sum((0, 1)) / jnp.maximum(m.sum(), 1)
+    return jnp.sum(data + l2_j * jnp.sum(p['w'] ** 2, axis=-1))
 
   @jax.jit
   def update(p, opt_state, key, model, arrays, starts):
@@ -307,32 +325,49 @@ def fit_fall_head(self_model, train, val=None,
     key, sub = jax.random.split(key)
     params, opt_state, loss = update(params, opt_state, sub, self_model,
                                      arrays, starts)
-  head = FallHead(w=params['w'], b=params['b'], mean=mean_j, std=std_j,
-                  num_members=k, ensemble=_is_ensemble(self_model),
-                  model_id=model_fingerprint(self_model))
   record: dict[str, Any] = {'config': dataclasses.asdict(config),
                             'train_fall_rate': rate,
-                            'train_loss': float(loss), 'num_members': k}
+                            'train_loss': float(loss) / num_l2,
+                            'num_members': k}
+  eps = 1e-7
+
+  def bce(q, yv):
+    q = np.clip(q, eps, 1 - eps)
+    return float(-(yv * np.log(q) + (1 - yv) * np.log(1 - q)).mean())
+
+  def logits(x, i):
+    return np.asarray(((x - mean_j) / std_j) @ params['w'][i]
+                      + params['b'][i])
+
+  chosen = 0
   if val is not None:
     s0, acts, y, m = _windows(val, n, rng, config.val_windows)
-    x = feats(jnp.asarray(s0), jnp.asarray(acts))
-    z = np.asarray(((x - mean_j) / std_j) @ head.w + head.b)[m > 0]
+    x = np.asarray(feats(jnp.asarray(s0), jnp.asarray(acts)))
+    if num_l2 > 1:
+      # Choose on the even windows, report on the odd ones: the record's
+      # figures are then not those the choice was made on.
+      sel = (m[0::2] > 0)
+      scores = [bce(1 / (1 + np.exp(-logits(x[0::2], i)[sel])),
+                    y[0::2][sel]) for i in range(num_l2)]
+      chosen = int(np.argmin(scores))
+      record['l2_val_bce'] = {f'{v:g}': sc for v, sc in zip(l2s, scores)}
+      x, y, m = x[1::2], y[1::2], m[1::2]
+    z = logits(x, chosen)[m > 0]
     yv = y[m > 0]
     p = 1 / (1 + np.exp(-z))
     vrate = float(yv.mean())
-    eps = 1e-7
-
-    def bce(q):
-      q = np.clip(q, eps, 1 - eps)
-      return float(-(yv * np.log(q) + (1 - yv) * np.log(1 - q)).mean())
-
     record.update({
         'val_fall_rate': vrate, 'val_auc': _auc(z, yv),
-        'val_bce': bce(p), 'val_bce_constant': bce(np.full_like(p, rate)),
+        'val_bce': bce(p, yv),
+        'val_bce_constant': bce(np.full_like(p, rate), yv),
         'val_mean_prob': float(p.mean()),
         'val_prob_at_falls': (float(p[yv > 0.5].mean()) if (yv > 0.5).any()
                               else None),
         'val_steps': int(len(yv))})
+  record['l2'] = l2s[chosen]
+  head = FallHead(w=params['w'][chosen], b=params['b'][chosen], mean=mean_j,
+                  std=std_j, num_members=k, ensemble=_is_ensemble(self_model),
+                  model_id=model_fingerprint(self_model))
   return head, record
 
 

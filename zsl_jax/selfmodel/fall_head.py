@@ -303,7 +303,8 @@ def fit_fall_head(self_model, train, val=None,
     z = ((x - mean_j) / std_j) @ p['w'].T + p['b']          # [B, n, L]
     bce = optax.sigmoid_binary_cross_entropy(z, y[..., None])
     data = (bce * m[..., None]).sum((0, 1)) / jnp.maximum(m.sum(), 1)
-    return jnp.sum(data + l2_j * jnp.sum(p['w'] ** 2, axis=-1))
+    each = data + l2_j * jnp.sum(p['w'] ** 2, axis=-1)      # [L]
+    return jnp.sum(each), each
 
   @jax.jit
   def update(p, opt_state, key, model, arrays, starts):
@@ -315,7 +316,7 @@ def fit_fall_head(self_model, train, val=None,
         term[s[0]], s[1], n))(st).astype(jnp.float32)
     m = data_lib.window_mask(dones, st, n).astype(jnp.float32)
     x = jax.lax.stop_gradient(open_loop_features(model, s0, a))
-    loss, g = jax.value_and_grad(loss_fn)(p, x, y, m)
+    (_, loss), g = jax.value_and_grad(loss_fn, has_aux=True)(p, x, y, m)
     u, opt_state = opt.update(g, opt_state, p)
     return optax.apply_updates(p, u), opt_state, loss
 
@@ -327,7 +328,6 @@ def fit_fall_head(self_model, train, val=None,
                                      arrays, starts)
   record: dict[str, Any] = {'config': dataclasses.asdict(config),
                             'train_fall_rate': rate,
-                            'train_loss': float(loss) / num_l2,
                             'num_members': k}
   eps = 1e-7
 
@@ -364,7 +364,8 @@ def fit_fall_head(self_model, train, val=None,
         'val_prob_at_falls': (float(p[yv > 0.5].mean()) if (yv > 0.5).any()
                               else None),
         'val_steps': int(len(yv))})
-  record['l2'] = l2s[chosen]
+  # The last batch's loss (cross-entropy + l2 term) of the kept head.
+  record.update(l2=l2s[chosen], train_loss=float(loss[chosen]))
   head = FallHead(w=params['w'][chosen], b=params['b'][chosen], mean=mean_j,
                   std=std_j, num_members=k, ensemble=_is_ensemble(self_model),
                   model_id=model_fingerprint(self_model))

@@ -1,0 +1,11 @@
+# Issue 7: the white-noise pair of hcc7 on the same host (no --action-correlation); halfcheetah MOPO-style, K = 3 CPU fit; hcc7 used data whose
+# actions are correlated in time in half the envs (--action-correlation
+# 0,0.9), the protocol of session 51's white-noise fit 7 (8 epochs, fit seed
+# 7, eval seed 0), with the ensemble's other rollouts' forecasts recorded.
+B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python; D=/tmp/hcw7
+C="--robot halfcheetah --work-dir $D/w --eval-seed 0 --fit-epochs ${EPOCHS:-8} --seed 7 --members 3 --forecasts episode,step --out-dir $D/res"
+cd /tmp
+for p in 1 11 12; do
+  $PY $B $C --option penalty --dataset-starts 1.0 --ppo episode_length=20 --label penalty10_k3_ds_h20 --ppo-seed $p > $D/mopo_p$p.log 2>&1
+done
+echo done > $D/done

@@ -4,9 +4,8 @@
 # the model env closes the gap. Per robot in ROBOTS (side by side on one GPU):
 # collect once and fit the single model (if an option is single), then the
 # K = 5 ensemble and its options in the background while the single model's
-# options run; PPO walk
-# under each option of OPTIONS; transfer.py's JSON per configuration
-# (skipped when it exists), the table at the end.
+# options run; PPO walk under each option of OPTIONS; transfer.py's JSON per
+# configuration (skipped when it exists), the table at the end.
 #   ROBOTS="hopper halfcheetah" OPTIONS="single threshold" bash benchmarks/gpu/transfer.sh
 # An option NAME:FLAGS adds flags to it, e.g. "single:--ppo=episode_length=100";
 # "+" joins several ("penalty:--dataset-starts=1.0+--ppo=episode_length=20").
@@ -38,19 +37,20 @@ option() {  # robot spec: the option with PPO's seed SEED, then each of PPO_SEED
 }
 # The single model is fitted only where an option uses it (the first
 # --prepare collects the data, the single one if it runs).
-SINGLE=0; for spec in $OPTIONS; do [ "${spec%%:*}" = single ] && SINGLE=1; done
+single() { [ "${1%%:*}" = single ]; }  # single SPEC: is it the single model's?
+SINGLE=0; for spec in $OPTIONS; do single $spec && SINGLE=1; done
 for r in $ROBOTS; do
   (
     [ $SINGLE = 1 ] && tx --robot $r --prepare --option single > $O/prep_${r}_single.log 2>&1
     (
       tx --robot $r --prepare --option mean > $O/prep_${r}_mean.log 2>&1
       for spec in $OPTIONS; do
-        [ "${spec%%:*}" = single ] && continue
+        single $spec && continue
         if [ "${PARALLEL:-0}" = 1 ]; then option $r $spec & else option $r $spec; fi
       done
       wait
     ) &
-    for spec in $OPTIONS; do [ "${spec%%:*}" = single ] && option $r $spec; done
+    for spec in $OPTIONS; do single $spec && option $r $spec; done
     wait
   ) &
 done

@@ -71,8 +71,8 @@ class FallHead:
 
   def logit(self, hidden: dict[str, jax.Array]) -> jax.Array:
     """The fall logit of a hidden state ([...] for leading dims [...])."""
-    return ((features(hidden, self.ensemble) - self.mean) / self.std
-            ) @ self.w + self.b
+    return linear_logit(features(hidden, self.ensemble), self.mean,
+                        self.std, self.w, self.b)
 
   def prob(self, hidden: dict[str, jax.Array]) -> jax.Array:
     """The fall probability, in (0, 1), shape of the hidden's batch."""
@@ -134,6 +134,20 @@ def model_fingerprint(self_model) -> str:
   for leaf in jax.tree_util.tree_leaves(self_model.params):
     h.update(np.ascontiguousarray(np.asarray(leaf)).tobytes())
   return h.hexdigest()[:16]
+
+
+def linear_logit(x: jax.Array, mean: jax.Array, std: jax.Array,
+                 w: jax.Array, b: jax.Array) -> jax.Array:
+  """The head's logit of standardised features.
+
+  Args:
+    x: [..., F] features.
+    mean, std: [F] their standardisation.
+    w: [F] one head's weights (logits [...]) or [L, F] several heads'
+      (logits [..., L]).
+    b: [] or [L] the bias(es).
+  """
+  return ((x - mean) / std) @ w.T + b
 
 
 def _is_ensemble(self_model) -> bool:
@@ -300,7 +314,7 @@ def fit_fall_head(self_model, train, val=None,
   opt = optax.adam(config.learning_rate)
 
   def loss_fn(p, x, y, m):
-    z = ((x - mean_j) / std_j) @ p['w'].T + p['b']          # [B, n, L]
+    z = linear_logit(x, mean_j, std_j, p['w'], p['b'])      # [B, n, L]
     bce = optax.sigmoid_binary_cross_entropy(z, y[..., None])
     data = (bce * m[..., None]).sum((0, 1)) / jnp.maximum(m.sum(), 1)
     each = data + l2_j * jnp.sum(p['w'] ** 2, axis=-1)      # [L]
@@ -336,8 +350,8 @@ def fit_fall_head(self_model, train, val=None,
     return float(-(yv * np.log(q) + (1 - yv) * np.log(1 - q)).mean())
 
   def logits(x, i):
-    return np.asarray(((x - mean_j) / std_j) @ params['w'][i]
-                      + params['b'][i])
+    return np.asarray(linear_logit(x, mean_j, std_j, params['w'][i],
+                                   params['b'][i]))
 
   chosen = 0
   if val is not None:

@@ -1,14 +1,19 @@
 # Issue 7: a fifth CPU fit (seed 5) of session 57's ant heading-frame protocol
 # (K = 3, 25-step windows, the MOPO-style setting with the fall cost of 35),
 # with and without the fall head, whose l2 is now chosen on held-out windows
-# (session 59): the GPU queue's head4/head5 line at CPU sizes.
-# Session 60 ran `bash run.sh` (data collected afresh from data seed 0).
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python; S=${S:-5}; D=${D:-/tmp/anth$S}
-C="--robot ant --work-dir $D/w --fit-seq-len 25 --fit-epochs 32 --velocity-frame heading --seed $S --members 3 --option penalty --dataset-starts 1.0 --ppo episode_length=20 --fall-penalty 35 --out-dir $D/res"
+# (session 59): the GPU queue's head4/head5 line at CPU sizes. DS: the data
+# seed (every CPU ant fit of sessions 57 to 59 used 0; the GPU's data differ
+# and its policies stood): is the walk one dataset's?
+# Session 60 ran `bash run.sh` (DS=0, results here), then
+# `DS=1 bash run.sh & DS=2 bash run.sh &` side by side (../ant_cpu_s60_dataseeds/).
+B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python; S=5; DS=${DS:-0}
+if [ $DS = 0 ]; then D=/tmp/anth$S; T=; else D=/tmp/antd/d$DS; T=_data$DS; fi
+mkdir -p $D
+C="--robot ant --work-dir $D/w --data-seed $DS --fit-seq-len 25 --fit-epochs 32 --velocity-frame heading --seed $S --members 3 --option penalty --dataset-starts 1.0 --ppo episode_length=20 --fall-penalty 35 --out-dir $D/res"
 cd /tmp
-$PY $B $C --label mopo_fall35_n25_heading > $D/base_p$S.log 2>&1   # collects, fits the K = 3 ensemble
-( $PY $B $C --fall-head --label mopo_fall35_fallhead_l2_n25_heading > $D/head_p$S.log 2>&1
-  for p in 11 12; do $PY $B $C --fall-head --label mopo_fall35_fallhead_l2_n25_heading --ppo-seed $p > $D/head_p$p.log 2>&1; done ) &
-for p in 11 12; do $PY $B $C --label mopo_fall35_n25_heading --ppo-seed $p > $D/base_p$p.log 2>&1; done
+$PY $B $C --label mopo_fall35_n25_heading$T > $D/base_p$S.log 2>&1   # collects, fits the K = 3 ensemble
+( $PY $B $C --fall-head --label mopo_fall35_fallhead_l2_n25_heading$T > $D/head_p$S.log 2>&1
+  for p in 11 12; do $PY $B $C --fall-head --label mopo_fall35_fallhead_l2_n25_heading$T --ppo-seed $p > $D/head_p$p.log 2>&1; done ) &
+for p in 11 12; do $PY $B $C --label mopo_fall35_n25_heading$T --ppo-seed $p > $D/base_p$p.log 2>&1; done
 wait
 echo done > $D/done

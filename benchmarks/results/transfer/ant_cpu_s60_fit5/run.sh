@@ -5,7 +5,8 @@
 # seed (every CPU ant fit of sessions 57 to 59 used 0; the GPU's data differ
 # and its policies stood): is the walk one dataset's?
 # Session 60 ran `bash run.sh` (DS=0, results here), then
-# `DS=1 bash run.sh & DS=2 bash run.sh &` side by side (../ant_cpu_s60_dataseeds/).
+# `DS=1 bash run.sh & DS=2 bash run.sh &` side by side and `DS=3 bash run.sh`
+# alone (../ant_cpu_s60_dataseeds/).
 B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python; S=5; DS=${DS:-0}
 if [ $DS = 0 ]; then D=/tmp/anth$S; T=; else D=/tmp/antd/d$DS; T=_data$DS; fi
 mkdir -p $D

@@ -25,6 +25,10 @@ def test_zsl_run_tiny(tmp_path, capsys):
   assert summary['backend'] == 'cpu' and summary['device'] == 'cpu'
   assert summary['versions']['brax'] == version('brax')
   assert summary['data']['num_tuples'] >= 2000
+  assert summary['data']['collected'] and os.path.exists(
+      summary['data']['path'])  # OUT/data.npz (zsl run --data skips it)
+  assert summary['velocity_frame'] == summary['data']['velocity_frame'] == \
+      'world'
   assert summary['model_config']['hidden_size'] == 16
   assert summary['model_config']['decoder_layers'] == [32]  # the preset's
   # The fitted model's config, sizes filled in from the data.

@@ -620,6 +620,34 @@ def test_cli_bad_inputs(trained, capsys):
   assert 'fall_margin' not in err
 
 
+def test_zsl_run_data_file(dataset, tmp_path, capsys):
+  # zsl run --data: the file's tuples instead of a collection, so that the
+  # runs compared see the same data; flags that would shape a collection
+  # are refused rather than silently ignored.
+  from zsl_jax import cli
+  from zsl_jax.policy.cli import pipeline_data, pipeline_sizes
+  path = dataset.save(str(tmp_path / 'ant.npz'))
+  parser = cli.build_parser()
+  run = lambda *a: parser.parse_args(  # noqa
+      ['run', '--robot', ROBOT, '--tiny', '--data', path, *a])
+  sizes, out = pipeline_sizes(ROBOT, preset='tiny'), str(tmp_path / 'run')
+  ds, entry = pipeline_data(run(), sizes, out, progress=False)
+  assert ds.fingerprint() == dataset.fingerprint() == entry['fingerprint']
+  assert entry['path'] == os.path.abspath(path) and not entry['collected']
+  assert (entry['num_tuples'], entry['velocity_frame']) == (40, 'world')
+  assert not os.path.exists(os.path.join(out, 'data.npz'))  # not copied
+  assert pipeline_data(run('--velocity-frame', 'world'), sizes, out,
+                       progress=False)[1]['fingerprint'] == entry['fingerprint']
+  for flags in (['--data-steps', '100'], ['--action-correlation', '0.5'],
+                ['--velocity-frame', 'heading']):
+    with pytest.raises(ValueError, match=' '.join(flags[:1])):
+      pipeline_data(run(*flags), sizes, out, progress=False)
+  # Another robot's data: one clear line and exit status 2, before any fit.
+  rc = cli.main(['run', '--robot', 'hopper', '--tiny', '--data', path,
+                 '--out', out, '--no-progress'])
+  assert rc == 2 and 'holds ant data, not hopper' in capsys.readouterr().err
+
+
 def test_cli_train_then_eval(model, tmp_path, capsys):
   from zsl_jax import cli
   # As the README runs them (zsl fit --out runs/ant/model): train writes

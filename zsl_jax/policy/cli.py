@@ -223,6 +223,12 @@ def register(sub) -> None:
   p.add_argument('--out', default=None, help='run folder (default runs/ROBOT)')
   p.add_argument('--data-steps', type=positive_int, default=None,
                  help='random transitions to collect')
+  p.add_argument('--data', default=None, metavar='NPZ',
+                 help='fit this dataset (from zsl collect) instead of '
+                 'collecting one, so that the runs compared see the same '
+                 'tuples (a GPU does not repeat a collection from its '
+                 'seed); its size, actions and velocity frame are the '
+                 "file's")
   p.add_argument('--action-correlation', type=correlation, default=0.0,
                  metavar='RHO', help='random actions correlated over ~1 / '
                  '(1 - RHO) steps (see zsl collect); default 0, the paper\'s '
@@ -397,6 +403,50 @@ def run_eval(args) -> int:
   return 0
 
 
+def pipeline_data(args, sizes: PipelineSizes, out: str, progress: bool):
+  """``zsl run``'s random data: ``--data`` loaded, else collected into
+  ``OUT/data.npz``.
+
+  Returns:
+    (dataset, its summary entry: path, sizes, actions, velocity frame and
+    fingerprint).
+
+  Raises:
+    ValueError: ``--data`` holds another robot's data, or is given with an
+      option that would have shaped a collection (``--data-steps``,
+      ``--action-correlation``, a ``--velocity-frame`` the file lacks).
+  """
+  from zsl_jax import data as data_lib
+  from zsl_jax.envs import velocity_frame
+  if args.data:
+    ds = data_lib.load(args.data, robot=args.robot)
+    frame = velocity_frame(ds.sensor_names)
+    clash = [flag for flag, given in (
+        ('--data-steps', args.data_steps is not None),
+        ('--action-correlation', args.action_correlation != 0.0),
+        (f'--velocity-frame {args.velocity_frame}',
+         args.velocity_frame not in (None, frame))) if given]
+    if clash:
+      raise ValueError(f'{", ".join(clash)}: the data come from {args.data} '
+                       f'({ds.num_tuples:,} tuples, {frame} frame); drop '
+                       'the flag or collect anew without --data')
+    path = os.path.abspath(args.data)
+    correlation = ds.meta.get('action_correlation', 0.0)
+  else:
+    frame = args.velocity_frame or 'world'
+    ds = data_lib.collect(args.robot, args.data_steps or sizes.data_steps,
+                          num_envs=sizes.data_envs, seed=args.seed,
+                          progress=progress,
+                          action_correlation=args.action_correlation,
+                          velocity_frame=frame)
+    path = ds.save(os.path.join(out, 'data.npz'), force=True)
+    correlation = args.action_correlation
+  return ds, {'path': path, 'collected': not args.data,
+              'num_tuples': ds.num_tuples, 'num_episodes': ds.num_episodes,
+              'action_correlation': correlation, 'velocity_frame': frame,
+              'fingerprint': ds.fingerprint()}
+
+
 def run_pipeline(args) -> int:
   """collect -> fit -> PPO per task in the model -> MJX evaluation."""
   import jax
@@ -440,20 +490,15 @@ def run_pipeline(args) -> int:
 
   # 1. Random data.
   t = time.perf_counter()
-  n_steps = args.data_steps or sizes.data_steps
-  frame = args.velocity_frame or 'world'
-  summary['velocity_frame'] = frame
-  ds = data_lib.collect(args.robot, n_steps, num_envs=sizes.data_envs,
-                        seed=args.seed, progress=progress,
-                        action_correlation=args.action_correlation,
-                        velocity_frame=frame)
-  data_path = ds.save(os.path.join(out, 'data.npz'), force=True)
+  ds, summary['data'] = pipeline_data(args, sizes, out, progress)
+  summary['velocity_frame'] = summary['data']['velocity_frame']
   timings['collect_s'] = time.perf_counter() - t
-  summary['data'] = {'path': data_path, 'num_tuples': ds.num_tuples,
-                     'num_episodes': ds.num_episodes,
-                     'action_correlation': args.action_correlation}
-  print(f'[1/4] collected {ds.num_tuples:,} random transitions '
-        f'({timings["collect_s"]:.0f} s)')
+  if args.data:
+    print(f'[1/4] loaded {ds.num_tuples:,} random transitions from '
+          f'{args.data}')
+  else:
+    print(f'[1/4] collected {ds.num_tuples:,} random transitions '
+          f'({timings["collect_s"]:.0f} s)')
 
   # 2. The self-model.
   t = time.perf_counter()

@@ -7,10 +7,16 @@
 # Session 60 ran `bash run.sh` (DS=0, results here), then
 # `DS=1 bash run.sh & DS=2 bash run.sh &` side by side and `DS=3 bash run.sh`
 # alone (../ant_cpu_s60_dataseeds/).
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python; S=5; DS=${DS:-0}
-if [ $DS = 0 ]; then D=/tmp/anth$S; T=; else D=/tmp/antd/d$DS; T=_data$DS; fi
+# DATA: a dataset to fit instead of collecting one. Session 61 ran
+# `DATA=/tmp/s61/ant_heading_gpu.npz bash run.sh`: 105,000 tuples the H200
+# collected with mjx_version_collect.py (data seed 0; sha256 aba99b22...,
+# ../ant_cpu_s61_gpudata/), so the GPU's data on the CPU's fit and PPO;
+# then `S=6 DATA=... bash run.sh` (S: the fit seed, 5 unless given).
+B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python; S=${S:-5}; DS=${DS:-0}
+if [ -n "${DATA:-}" ]; then D=/tmp/antg$([ $S = 5 ] || echo _s$S); T=_gpudata; DF="--data $DATA"
+elif [ $DS = 0 ]; then D=/tmp/anth$S; T=; DF=; else D=/tmp/antd/d$DS; T=_data$DS; DF=; fi
 mkdir -p $D
-C="--robot ant --work-dir $D/w --data-seed $DS --fit-seq-len 25 --fit-epochs 32 --velocity-frame heading --seed $S --members 3 --option penalty --dataset-starts 1.0 --ppo episode_length=20 --fall-penalty 35 --out-dir $D/res"
+C="--robot ant $DF --work-dir $D/w --data-seed $DS --fit-seq-len 25 --fit-epochs 32 --velocity-frame heading --seed $S --members 3 --option penalty --dataset-starts 1.0 --ppo episode_length=20 --fall-penalty 35 --out-dir $D/res"
 cd /tmp
 $PY $B $C --label mopo_fall35_n25_heading$T > $D/base_p$S.log 2>&1   # collects, fits the K = 3 ensemble
 ( $PY $B $C --fall-head --label mopo_fall35_fallhead_l2_n25_heading$T > $D/head_p$S.log 2>&1

@@ -6,7 +6,7 @@
 # and its policies stood): is the walk one dataset's?
 # Session 60 ran `bash run.sh` (DS=0, results here), then
 # `DS=1 bash run.sh & DS=2 bash run.sh &` side by side and `DS=3 bash run.sh`
-# alone (../ant_cpu_s60_dataseeds/).
+# alone (../ant_cpu_s60_dataseeds/); session 61 `DS=4 bash run.sh` alone.
 # DATA: a dataset to fit instead of collecting one. Session 61 ran
 # `DATA=/tmp/s61/ant_heading_gpu.npz bash run.sh`: 105,000 tuples the H200
 # collected with mjx_version_collect.py (data seed 0; sha256 aba99b22...,

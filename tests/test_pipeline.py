@@ -23,6 +23,9 @@ def test_zsl_run_tiny(tmp_path, capsys):
   summary = json.load(open(os.path.join(out, 'summary.json')))
   assert summary['robot'] == 'hopper' and summary['preset'] == 'tiny'
   assert summary['backend'] == 'cpu' and summary['device'] == 'cpu'
+  # Whether XLA was asked for deterministic GPU kernels (zsl asks unless
+  # told not to, but in this process jax started first).
+  assert isinstance(summary['xla_deterministic'], bool)
   assert summary['versions']['brax'] == version('brax')
   assert summary['data']['num_tuples'] >= 2000
   assert summary['data']['collected'] and os.path.exists(

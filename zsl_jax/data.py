@@ -309,10 +309,14 @@ def versions() -> dict[str, str]:
 
 def where_run() -> dict[str, str]:
   """Where this process computes: ``device`` (the first device's kind, e.g.
-  ``'NVIDIA H100 80GB HBM3'`` or ``'cpu'``) and ``backend`` (``'gpu'``,
-  ``'cpu'``). Every benchmark records it beside its figures."""
+  ``'NVIDIA H100 80GB HBM3'`` or ``'cpu'``), ``backend`` (``'gpu'``,
+  ``'cpu'``) and ``xla_deterministic`` (whether XLA_FLAGS asks for
+  deterministic GPU kernels: only then does a GPU run repeat; see
+  ``zsl_jax.determinism``). Every benchmark records it beside its figures."""
+  from zsl_jax import determinism
   return {'device': str(jax.devices()[0].device_kind),
-          'backend': jax.default_backend()}
+          'backend': jax.default_backend(),
+          'xla_deterministic': determinism.enabled()}
 
 
 def make_collect_fn(env, num_envs: int, block: int, reset_every: int,

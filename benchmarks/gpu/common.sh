@@ -11,8 +11,11 @@ mkdir -p "$O" "$OUT"
 export XLA_PYTHON_CLIENT_PREALLOCATE=false
 # DETERMINISTIC=1: XLA's deterministic GPU kernels. By default a GPU run is
 # not bit-reproducible (session 48: the same starts and random actions moved
-# the random floor by 0.5 to 1.4 m between runs); this costs speed, so not
-# for timings.
+# the random floor by 0.5 to 1.4 m between runs; session 61: five datasets
+# from one data seed). With it (session 62, H200) a collection and a whole
+# transfer.py run repeat to the bit, at no measurable cost on one pair of
+# halfcheetah runs; off by default here so the sweeps stay comparable with
+# the sessions before (the zsl command turns it on by default).
 if [ "${DETERMINISTIC:-0}" = 1 ]; then
   export XLA_FLAGS="${XLA_FLAGS:-} --xla_gpu_deterministic_ops=true"
 fi

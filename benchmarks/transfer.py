@@ -432,6 +432,11 @@ def run_transfer(args) -> dict[str, Any]:
   # rollout is a choice too), from the same starts and keys.
   choices = {c: {'member': c, **with_head}
              for c in (args.forecasts if members > 1 else [])}
+  # The same forecast as a chain of N-step open loops (ModelEnv's
+  # reanchor_every): the length of open loop the model was fit and PPO
+  # trained on, not the evaluation's 200 steps.
+  for n in args.forecast_reanchor:
+    choices[f'reanchor{n}'] = dict(prediction, reanchor_every=n, **with_head)
   if opts.get('reward_penalty'):
     # The forecast less the reward-spread penalty along its own path (the
     # penalty changes no observation, so the path is the forecast's): the
@@ -987,6 +992,12 @@ def parse(argv=None) -> argparse.Namespace:
                  'these member choices (mean, episode, step), from the MJX '
                  'evaluation\'s starts: which rollout of the ensemble '
                  'predicts MJX best (recorded as forecasts, tabled by '
+                 '--summary)')
+  p.add_argument('--forecast-reanchor', type=_int_list, default=[],
+                 metavar='N,...',
+                 help='also forecast the policy with the model restarted '
+                 'from its own prediction every N steps (ModelEnv\'s '
+                 'reanchor_every; recorded as forecasts reanchorN, tabled by '
                  '--summary)')
   p.add_argument('--data', default=None, help='dataset .npz (collected '
                  'there if missing; default WORK_DIR/data/ROBOT.npz)')

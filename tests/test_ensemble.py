@@ -618,6 +618,48 @@ def test_single_model_env_is_unchanged_and_options_checked(planted,
   ModelEnv(base, ROBOT, 'walk', dataset=cheetah_data, dataset_starts=0.5)
 
 
+def test_reanchor_restarts_the_open_loop_from_the_prediction(planted):
+  base = _base()
+  a = jnp.full(A, 0.3)
+
+  def run(env, n):
+    state, obs = env.reset_from(_obs0()), []
+    step = jax.jit(env.step)
+    for _ in range(n):
+      state = step(state, a)
+      obs.append(state.obs)
+    return obs
+
+  plain = run(ModelEnv(base, ROBOT, 'walk'), 5)
+  # Every step: each prediction is one step from the corrector's reading
+  # of the last prediction.
+  every = run(ModelEnv(base, ROBOT, 'walk', reanchor_every=1), 3)
+  h = base.observe(base.init_hidden(()), _obs0())
+  _, p1 = base.predict(h, a)
+  _, p2 = base.predict(base.observe(base.init_hidden(()), p1), a)
+  np.testing.assert_allclose(every[0], p1, rtol=1e-5, atol=1e-6)
+  np.testing.assert_allclose(every[1], p2, rtol=1e-5, atol=1e-5)
+  assert not np.allclose(every[1], plain[1], rtol=1e-4, atol=1e-5)
+  # Every 3 steps: the plain open loop up to step 3, another one after.
+  three = run(ModelEnv(base, ROBOT, 'walk', reanchor_every=3), 5)
+  for t in range(3):
+    np.testing.assert_allclose(three[t], plain[t], rtol=1e-5, atol=1e-6)
+  assert not np.allclose(three[3], plain[3], rtol=1e-4, atol=1e-5)
+  # An ensemble's members all restart from the observation returned.
+  ens = ModelEnv(planted['offset'], ROBOT, 'walk', reanchor_every=1)
+  s1 = ens.step(ens.reset_from(_obs0()), a)
+  s2 = ens.step(s1, a)
+  want = planted['offset'].observe(planted['offset'].init_hidden(()), s1.obs)
+  got = s1.pipeline_state.hidden
+  for x, y in zip(jax.tree_util.tree_leaves(got),
+                  jax.tree_util.tree_leaves(want)):
+    np.testing.assert_allclose(x, y, rtol=1e-5, atol=1e-6)
+  assert np.all(np.isfinite(s2.obs))
+  for bad in (-1, 2.5):
+    with pytest.raises(ValueError, match='reanchor_every'):
+      ModelEnv(base, ROBOT, 'walk', reanchor_every=bad)
+
+
 # -- CLI -----------------------------------------------------------------------
 def test_cli_fit_members_and_flags(tmp_path, capsys):
   from zsl_jax import cli
@@ -681,7 +723,7 @@ def test_transfer_benchmark_tiny(tmp_path):
                    '--dataset-starts', '0.5', '--reward-penalty', '0.2',
                    '--fall-head', '--label', 'combo',
                    '--ppo', 'episode_length=15', '--eval-seed', '7',
-                   '--forecasts', 'episode,step']
+                   '--forecasts', 'episode,step', '--forecast-reanchor', '1']
   result = bench.main(argv)
   path = pathlib.Path(result['path'])
   written = json.loads(path.read_text())
@@ -720,7 +762,18 @@ def test_transfer_benchmark_tiny(tmp_path):
   # --forecasts: the trained choice's forecast is the evaluation's own (same
   # starts and keys); another choice is another rollout of the ensemble.
   fc = written['forecasts']
-  assert set(fc) == {'episode', 'step'}
+  assert set(fc) == {'episode', 'step', 'reanchor1'}
+  # The chain of 1-step open loops: the trained choice's rollout otherwise
+  # (same starts, keys and head). Here the model's episodes end at their
+  # first step (the calibrated threshold halts them), so there is nothing
+  # to restart and it is the same rollout; the restart itself is
+  # test_reanchor_restarts_the_open_loop_from_the_prediction's.
+  assert written['eval']['model']['length_mean'] == 1
+  assert fc['reanchor1']['return'] == pytest.approx(
+      written['model_predicted_return'], rel=1e-6)
+  assert fc['reanchor1']['gap'] == pytest.approx(
+      abs(fc['reanchor1']['return'] - written['mjx_return']) /
+      abs(written['mjx_return']))
   # The reward-spread penalty's bound: the forecast less 0.2 x the members'
   # reward spread along the same path, below it where the members differ.
   assert written['model_lcb_return'] < written['model_predicted_return']

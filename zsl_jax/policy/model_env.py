@@ -41,7 +41,7 @@ they do not):
 * ``dataset_starts``: this fraction of episodes starts from a state of the
   dataset (any state the model was fit on), the rest from real resets.
 
-Three options need no ensemble:
+Four options need no ensemble:
 
 * ``fall_head``: a :class:`~zsl_jax.selfmodel.fall_head.FallHead` fit on
   this model; each step the episode also ends, as a fall, with the head's
@@ -50,6 +50,17 @@ Three options need no ensemble:
   (ant's forecasts never fell, session 58); the head keeps the falls'
   rate and, where the hidden state tells them, their timing. The draw uses
   the env's key; ``fall_penalty`` charges these falls too.
+
+* ``reanchor_every``: every this many steps the model restarts from its own
+  prediction, as from a real state: the hidden state becomes the
+  corrector's reading of the predicted observation (an ensemble's members
+  all read the observation the env returned), so no open loop runs longer
+  than this. The self-model is fit on windows of ``seq_len`` steps (25 or
+  100) from a corrector step on a real state, and PPO under the MOPO-style
+  setting trains on 20-step episodes from dataset states; a 200-step
+  forecast is an open loop of a length the model never saw. This forecasts
+  the same policy as a chain of the model's short open loops instead. It
+  uses no real state beyond the episode's start.
 
 * ``fall_penalty``: reward -= this on the step where the model's robot
   falls (the episode still ends there). Under a disagreement penalty every
@@ -248,6 +259,10 @@ class ModelEnv(brax_base.Env):
     fall_head: a ``FallHead`` fit on this model (``fit_fall_head``): the
       episode also ends with its probability each step; None: only the
       fall rule on the predicted state ends it.
+    reanchor_every: N >= 1: after every N-th step of an episode the hidden
+      state restarts from the corrector's reading of the predicted
+      observation (see the module docstring); 0: never (one open loop per
+      episode).
 
   Raises:
     ValueError: unknown task, reset mode or member mode, an uncertainty
@@ -264,7 +279,7 @@ class ModelEnv(brax_base.Env):
                halt_penalty: float = 0.0, dataset_starts: float = 0.0,
                fall_margin: Sequence[float] = (0.0, 0.0),
                fall_penalty: float = 0.0, reward_penalty: float = 0.0,
-               fall_head=None):
+               fall_head=None, reanchor_every: int = 0):
     if reset not in RESETS:
       raise ValueError(f'reset must be one of {RESETS}, got {reset!r}')
     if member not in MEMBERS:
@@ -298,6 +313,9 @@ class ModelEnv(brax_base.Env):
       raise ValueError(f'halt_penalty must be >= 0, got {halt_penalty}')
     if not fall_penalty >= 0:
       raise ValueError(f'fall_penalty must be >= 0, got {fall_penalty}')
+    if int(reanchor_every) != reanchor_every or reanchor_every < 0:
+      raise ValueError('reanchor_every must be an integer >= 0 (0: never), '
+                       f'got {reanchor_every!r}')
     if not 0.0 <= dataset_starts <= 1.0:
       raise ValueError(f'dataset_starts must be in [0, 1], got '
                        f'{dataset_starts}')
@@ -333,6 +351,7 @@ class ModelEnv(brax_base.Env):
     if fall_head is not None:
       fall_head.check(self_model)
     self.fall_head = fall_head
+    self.reanchor_every = int(reanchor_every)
     self.dataset_starts = float(dataset_starts)
     self._starts = self._data_states = None
     if reset == 'dataset' or dataset_starts > 0:
@@ -504,6 +523,14 @@ class ModelEnv(brax_base.Env):
       halted = disagreement > self.disagreement_threshold
       reward = jnp.where(halted, -self.halt_penalty, reward)
       done = jnp.where(halted, 1.0, done)
+    if self.reanchor_every:
+      # After the head read the hidden state that made this prediction: the
+      # next open loop starts from the prediction, as an episode starts
+      # from a real state.
+      anchor = (ps.steps + 1) % self.reanchor_every == 0
+      fresh = self.self_model.observe(self.self_model.init_hidden(()), pred)
+      hidden = jax.tree_util.tree_map(
+          lambda f, h: jnp.where(anchor, f, h), fresh, hidden)
     vy = pred[self._vy] if self._vy is not None else jnp.zeros(())
     position = jnp.stack([ps.position[0] + self.dt * pred[self._vx],
                           ps.position[1] + self.dt * vy, pred[self._z]])

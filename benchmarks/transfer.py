@@ -302,6 +302,8 @@ def env_options(args, fit_record: dict[str, Any], val, model
     opts['fall_penalty'] = args.fall_penalty
   if args.reward_penalty is not None:
     opts['reward_penalty'] = args.reward_penalty
+  if args.reanchor_every is not None:
+    opts['reanchor_every'] = args.reanchor_every
   if args.threshold is not None:
     opts['disagreement_threshold'] = args.threshold
   elif args.option == 'threshold':
@@ -409,7 +411,10 @@ def run_transfer(args) -> dict[str, Any]:
   ppo_s = time.perf_counter() - t0
   episodes = args.episodes or (TINY['episodes'] if args.tiny else 16)
   length = TINY['episode_length'] if args.tiny else None
-  prediction = {k: v for k, v in opts.items() if k == 'member'}
+  # What the model's prediction is (not a shaping of PPO's reward): the
+  # member choice and, if it trained so, the restarted open loops.
+  prediction = {k: v for k, v in opts.items()
+                if k in ('member', 'reanchor_every')}
   t0 = time.perf_counter()
   raw = evaluate(artifact, args.robot, args.task, episodes=episodes,
                  seed=eval_seed(args), episode_length=length,
@@ -977,6 +982,9 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--fall-penalty', type=float, default=None,
                  help='reward -= this where the model\'s robot falls (as '
                  'zsl train)')
+  p.add_argument('--reanchor-every', type=int, default=None, metavar='N',
+                 help='train with the model restarted from its own '
+                 'prediction every N steps (ModelEnv\'s reanchor_every)')
   p.add_argument('--steps', type=int, default=None, help='PPO steps')
   p.add_argument('--fit-epochs', type=int, default=None,
                  help='cap on the fit\'s epochs (default FitConfig\'s; '

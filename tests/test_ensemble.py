@@ -710,6 +710,22 @@ def _transfer_module():
   return mod
 
 
+def test_transfer_reanchor_flags():
+  bench = _transfer_module()
+  base = ['--robot', 'hopper', '--option', 'mean']
+  args = bench.parse(base + ['--reanchor-every', '5',
+                             '--forecast-reanchor', '10,20'])
+  # Training with restarts is a ModelEnv option like the others; the
+  # chained forecasts are extra forecasts, not options of the training.
+  assert bench.env_options(args, {}, None, None) == {'member': 'mean',
+                                                     'reanchor_every': 5}
+  assert args.forecast_reanchor == [10, 20]
+  assert bench.env_options(bench.parse(base), {}, None, None) == {
+      'member': 'mean'}
+  with pytest.raises(SystemExit):
+    bench.parse(base + ['--forecast-reanchor', '0'])
+
+
 def test_transfer_benchmark_tiny(tmp_path):
   bench = _transfer_module()
   data = linear_dataset(num_envs=21, steps=60).save(str(tmp_path / 'd.npz'))

@@ -29,8 +29,8 @@ def test_enable_on_an_environment_and_what_it_reads():
   assert env['XLA_FLAGS'].startswith('--xla_cpu_enable_fast_math=false ')
   determinism.enable(env)  # idempotent
   assert env['XLA_FLAGS'].split().count(determinism.FLAG) == 1
-  assert determinism.wanted({}) and determinism.wanted({'ZSL_DETERMINISTIC':
-                                                        '1'})
+  for on in ({}, {'ZSL_DETERMINISTIC': '1'}, {'ZSL_DETERMINISTIC': ''}):
+    assert determinism.wanted(on)
   for off in ('0', 'false', 'No', 'off'):
     assert not determinism.wanted({'ZSL_DETERMINISTIC': off})
 

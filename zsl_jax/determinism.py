@@ -56,8 +56,8 @@ def wanted(environ: MutableMapping[str, str] | None = None) -> bool:
   """The default of the ``zsl`` command: on unless ``ZSL_DETERMINISTIC`` is
   ``0``, ``false``, ``no`` or ``off``."""
   environ = os.environ if environ is None else environ
-  value = environ.get(ENV, '1').strip().lower()
-  return value not in ('0', 'false', 'no', 'off', '')
+  value = environ.get(ENV, '').strip().lower()
+  return value not in ('0', 'false', 'no', 'off')  # unset or empty: on
 
 
 def _backends_started() -> bool:

@@ -431,8 +431,13 @@ class ModelEnv(brax_base.Env):
       state.info['model_real_start'] = real
     return state
 
+  def _observed(self, obs: jax.Array):
+    """The hidden state of an open loop starting at ``obs`` [D]: the
+    corrector's reading of it from the initial state."""
+    return self.self_model.observe(self.self_model.init_hidden(()), obs)
+
   def _fresh(self, obs: jax.Array) -> ModelPipelineState:
-    hidden = self.self_model.observe(self.self_model.init_hidden(()), obs)
+    hidden = self._observed(obs)
     position = jnp.stack([jnp.zeros(()), jnp.zeros(()), obs[self._z]])
     zero = jnp.zeros((), jnp.int32)
     return ModelPipelineState(hidden=hidden, position=position, member=zero,
@@ -528,9 +533,8 @@ class ModelEnv(brax_base.Env):
       # next open loop starts from the prediction, as an episode starts
       # from a real state.
       anchor = (ps.steps + 1) % self.reanchor_every == 0
-      fresh = self.self_model.observe(self.self_model.init_hidden(()), pred)
       hidden = jax.tree_util.tree_map(
-          lambda f, h: jnp.where(anchor, f, h), fresh, hidden)
+          lambda f, h: jnp.where(anchor, f, h), self._observed(pred), hidden)
     vy = pred[self._vy] if self._vy is not None else jnp.zeros(())
     position = jnp.stack([ps.position[0] + self.dt * pred[self._vx],
                           ps.position[1] + self.dt * vy, pred[self._z]])

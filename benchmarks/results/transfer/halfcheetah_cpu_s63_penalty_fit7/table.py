@@ -14,10 +14,15 @@ def col(r, seeds, key):
 
 
 S59 = f'{H}/../halfcheetah_cpu_s59_rho_fit7'
-for data, files in (('white noise', glob.glob(f'{H}/*.json') + glob.glob(f'{S59}/white/*.json')),
+# PPO seeds 15 to 17 of penalty 10 on the white-noise fit ran in ../member_cpu_s63/.
+M63 = f'{H}/../member_cpu_s63'
+for data, files in (('white noise', glob.glob(f'{H}/*.json') + glob.glob(f'{S59}/white/*.json')
+                     + glob.glob(f'{M63}/*.json')),
                     ('correlated', glob.glob(f'{H}/correlated/*.json') + glob.glob(f'{S59}/*.json'))):
   for f in sorted(files):
     d = json.load(open(f))
+    if d['model_env_options'].get('member', 'mean') != 'mean':
+      continue  # member_cpu_s63's other member choices
     fc = d.get('forecasts') or {}
     rows.setdefault((data, d['model_env_options']['disagreement_penalty']), {})[
         d['ppo_seed']] = d | {'episode_gap': fc.get('episode', {}).get('gap')}

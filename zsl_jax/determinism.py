@@ -14,9 +14,10 @@ deterministic. Measured on one H200 (jax 0.11.2, session 62;
 tuples gave one dataset to the bit, and a whole ``transfer.py`` run
 (halfcheetah: collect, fit, PPO, MJX evaluation) gave the same dataset, model
 and returns three times over two machine starts, where every run without it
-differed. It cost nothing measurable there: 72 s against 81 s for the whole
-run alone on the card (collection 22 against 18 s, fit 12.2 against 12.1 s,
-PPO 23 against 36 s).
+differed (72 s against 81 s for that whole run alone on the card). It is not
+free for PPO: with it, brax PPO on ant at 4,096 envs ran 29 to 37 % fewer
+steps per second on MJX and 4 to 8 % fewer on the model env (one H200,
+session 64, two calls in either order).
 
 XLA reads ``XLA_FLAGS`` once, when jax starts its first backend, so the flag
 must be set before any computation: :func:`enable` refuses (rather than

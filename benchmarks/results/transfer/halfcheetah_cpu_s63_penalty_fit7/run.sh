@@ -4,7 +4,9 @@
 # correlated in half the envs); their penalty-10 runs on PPO seeds 1, 11, 12
 # are in ../halfcheetah_cpu_s59_rho_fit7/ (white/ and the folder itself).
 #   bash run.sh 5 "1 11 12"; bash run.sh 20 "1 11 12 13 14"; bash run.sh 10 "13 14"
+#   bash run.sh 15 "1 11 12 13 14 15 16 17"   # session 64
 #   W=/tmp/hcc7/w CORR="--action-correlation 0,0.9" SUB=correlated bash run.sh 20 "1 11 12"
+#   W=/tmp/hcc7/w CORR="--action-correlation 0,0.9" SUB=correlated bash run.sh 15 "1 11 12 13 14"   # session 64
 #   python table.py > table.md
 B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python
 H=$(cd "$(dirname "$0")" && pwd)/${SUB:-}; mkdir -p $H

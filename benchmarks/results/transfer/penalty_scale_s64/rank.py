@@ -1,0 +1,44 @@
+"""Issue 7: does halfcheetah's MOPO-style forecast rank the policies it
+trains? Every run (dataset starts, 20-step model episodes, the members'
+mean, a penalty), deduplicated by (fit, penalty, PPO seed): the correlation
+of the model's 200-step forecast with the MJX return, over all runs, and
+within each (fit, penalty) group with at least 3 runs (both demeaned per
+group), per K.
+
+  cd benchmarks/results/transfer && python penalty_scale_s64/rank.py > penalty_scale_s64/rank.md
+"""
+import glob
+import json
+
+import numpy as np
+
+runs = {}
+for f in sorted(glob.glob('**/transfer_halfcheetah_walk_*.json', recursive=True)):
+  d = json.load(open(f))
+  o = d.get('model_env_options', {})
+  if (o.get('dataset_starts') != 1.0 or d['ppo_config'].get('episode_length') != 20
+      or d.get('tiny') or o.get('member', 'mean') != 'mean'
+      or not o.get('disagreement_penalty') or o.get('reanchor_every')):
+    continue
+  key = ((d['fit']['train_fingerprint'], d['seed']), o['disagreement_penalty'],
+         d['ppo_seed'])
+  runs[key] = (d['members'], d['backend'], d['mjx_return'], d['model_predicted_return'])
+
+print('| K | device | runs | fits | r (all runs) | walking runs (MJX > 100) | r (walking) '
+      '| slope (walking) | groups (≥ 3 runs) | r within groups |')
+print('|---:|---|---:|---:|---:|---:|---:|---:|---:|---:|')
+for k, dev in sorted({(v[0], v[1]) for v in runs.values()}):
+  sel = {key: v for key, v in runs.items() if (v[0], v[1]) == (k, dev)}
+  x = np.array([v[2] for v in sel.values()]); y = np.array([v[3] for v in sel.values()])
+  w = x > 100
+  groups = {}
+  for key, v in sel.items():
+    groups.setdefault(key[:2], []).append((v[2], v[3]))
+  gx, gy = [], []
+  for g in groups.values():
+    if len(g) >= 3:
+      a = np.array(g); gx += list(a[:, 0] - a[:, 0].mean()); gy += list(a[:, 1] - a[:, 1].mean())
+  ng = sum(len(g) >= 3 for g in groups.values())
+  print(f'| {k} | {dev} | {len(x)} | {len({key[0] for key in sel})} | '
+        f'{np.corrcoef(x, y)[0, 1]:+.2f} | {w.sum()} | {np.corrcoef(x[w], y[w])[0, 1]:+.2f} | '
+        f'{np.polyfit(x[w], y[w], 1)[0]:.2f} | {ng} | {np.corrcoef(gx, gy)[0, 1]:+.2f} |')

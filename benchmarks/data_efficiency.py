@@ -217,8 +217,7 @@ def fit_model(robot: str, tuples: int, seed: int, tiny: bool,
   if data_path and os.path.exists(data_path):
     # Reloaded: the collect's cost is the first call's, kept in the file.
     ds = data_lib.load(data_path, robot=robot)
-    from zsl_jax import envs
-    kept = envs.velocity_frame(ds.sensor_names)
+    kept = ds.velocity_frame
     if kept != velocity_frame:
       # A --work-dir of another command: its data would fit another model.
       raise ValueError(f'{data_path} holds {kept}-frame data, not '

@@ -247,6 +247,9 @@ def test_collect_in_the_heading_frame(tmp_path, capsys):
   heading = data.load(out, robot='ant')
   assert heading.meta['velocity_frame'] == 'heading'
   assert world.meta['velocity_frame'] == 'world'
+  # The property reads the frame from the names, as for files whose meta
+  # predates the key.
+  assert (heading.velocity_frame, world.velocity_frame) == ('heading', 'world')
   assert heading.sensor_names == envs.sensor_spec('ant', 'heading').names
   np.testing.assert_array_equal(heading.actions, world.actions)
   col = lambda ds, n: ds.next_obs[..., ds.sensor_names.index(n)]

@@ -65,6 +65,14 @@ class Dataset:
     return tuple(self.meta['sensor_names'])
 
   @property
+  def velocity_frame(self) -> str:
+    """'world' or 'heading': the frame of the horizontal velocities, read
+    from the sensor names (files older than the ``velocity_frame`` meta key
+    have them too)."""
+    from zsl_jax import envs  # imported lazily, as _check does
+    return envs.velocity_frame(self.sensor_names)
+
+  @property
   def num_envs(self) -> int:
     return self.obs.shape[0]
 
@@ -281,7 +289,7 @@ def _check(ds: Dataset, path: str, robot: str | None) -> None:
     raise ValueError(f'{path} is of unknown robot {ds.robot!r}')
   # The names say the velocity frame; a world-frame spec would then list
   # the heading frame's names as the mismatch to fix.
-  spec = envs.sensor_spec(ds.robot, envs.velocity_frame(ds.sensor_names))
+  spec = envs.sensor_spec(ds.robot, ds.velocity_frame)
   spec.require(path, ds.robot, ds.sensor_names, 'collect the data again')
   e, t, d = ds.obs.shape
   shapes = {'actions': (e, t, ds.meta['action_size']), 'next_obs': (e, t, d),

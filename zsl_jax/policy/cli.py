@@ -417,10 +417,9 @@ def pipeline_data(args, sizes: PipelineSizes, out: str, progress: bool):
       ``--action-correlation``, a ``--velocity-frame`` the file lacks).
   """
   from zsl_jax import data as data_lib
-  from zsl_jax.envs import velocity_frame
   if args.data:
     ds = data_lib.load(args.data, robot=args.robot)
-    frame = velocity_frame(ds.sensor_names)
+    frame = ds.velocity_frame
     clash = [flag for flag, given in (
         ('--data-steps', args.data_steps is not None),
         ('--action-correlation', args.action_correlation != 0.0),

@@ -345,6 +345,16 @@ def test_replay_error_on_planted_trajectories(model):
   assert out['horizons'] == [1, 10]
   assert out['episodes'] == {'1': 3, '10': 2}
   assert max(out['mse'].values()) < 1e-8
+  v = out['forward_velocity']
+  assert v['name'] == 'vel_x'
+  assert v['replay_mean'] == pytest.approx(v['real_mean'], abs=1e-5)
+  # The real robot 0.5 m/s faster on every step: the replay stays where it was.
+  faster = obs.copy()
+  faster[:, 1:, names.index('vel_x')] += 0.5
+  w = replay_error(model, {'obs': faster, 'actions': acts, 'alive': alive},
+                   names)['forward_velocity']
+  assert w['real_mean'] == pytest.approx(v['real_mean'] + 0.5, abs=1e-5)
+  assert w['replay_mean'] == pytest.approx(v['replay_mean'], abs=1e-5)
   j = names.index('z')
   planted = obs.copy()
   planted[:, 10, j] += np.asarray(model.normalizer.std)[j]

@@ -321,7 +321,14 @@ def replay_error(model, real: dict[str, Any], names,
   Returns:
     {'horizons', 'mse': {h: normalised MSE over the episodes still running
     at step h, or None}, 'episodes': {h: how many}, 'worst_dims_10': the
-    three dimensions of largest mean error over steps 1 to 10}.
+    three dimensions of largest mean error over steps 1 to 10},
+    'forward_velocity': {'name', 'real_mean', 'replay_mean'}: the forward
+    velocity (``vel_fwd``, else ``vel_x``) the robot kept over every counted
+    step, and the model's replay of it from the same actions (None without
+    such a sensor). A walk's return is mostly this velocity, so the two say
+    whether the model, given the real actions, knows how fast the gait goes:
+    a forecast far from MJX with a replay near it points at the closed loop
+    (the policy acting on the model's states), not at the dynamics.
   """
   obs = jnp.asarray(real['obs'], jnp.float32)
   norm = model.normalizer
@@ -330,6 +337,14 @@ def replay_error(model, real: dict[str, Any], names,
       s_n[:, 0], jnp.asarray(real['actions'], jnp.float32))
   err = np.asarray((pred_n - s_n[:, 1:]) ** 2)             # [E, T, D]
   alive = np.asarray(real['alive'], bool)                   # [E, T]
+  forward = next((n for n in ('vel_fwd', 'vel_x') if n in names), None)
+  velocity = None
+  if forward is not None and alive.any():
+    i = list(names).index(forward)
+    pred = np.asarray(norm.denormalize(pred_n))[..., i]     # [E, T]
+    velocity = {'name': forward,
+                'real_mean': float(np.asarray(obs)[:, 1:, i][alive].mean()),
+                'replay_mean': float(pred[alive].mean())}
   T = err.shape[1]
   mse, count = {}, {}
   for h in horizons:
@@ -345,7 +360,8 @@ def replay_error(model, real: dict[str, Any], names,
   return {'horizons': [int(h) for h in horizons if h <= T], 'mse': mse,
           'episodes': count,
           'worst_dims_10': {names[i]: float(per_dim[i]) for i in worst
-                            if np.isfinite(per_dim[i])}}
+                            if np.isfinite(per_dim[i])},
+          'forward_velocity': velocity}
 
 
 def json_summary(result: dict[str, Any]) -> dict[str, Any]:

@@ -693,6 +693,11 @@ def summarize(folders: str | list[str],
     for r in runs:  # the model's error along the policy's real path
       r['replay_10'] = (r.get('eval', {}).get('replay', {}).get('mse', {})
                         .get('10'))
+      # The model's replay of the gait's forward velocity from the real
+      # actions over MJX's own (records since session 64 keep them).
+      v = r.get('eval', {}).get('replay', {}).get('forward_velocity')
+      r['replay_speed'] = (v['replay_mean'] / v['real_mean']
+                           if v and v['real_mean'] else None)
       # Derived here too, for the records written before they kept it.
       r['model_penalised_return'] = penalised_forecast(
           r.get('model_env_options'), (r.get('eval') or {}).get('model'))
@@ -700,7 +705,7 @@ def summarize(folders: str | list[str],
           r['model_penalised_return'], r['mjx_return'])
     for k in ('mjx_return', 'distance', 'model_predicted_return',
               'transfer_gap', 'model_disagreement', 'random_return',
-              'replay_10', 'model_penalised_return',
+              'replay_10', 'replay_speed', 'model_penalised_return',
               'transfer_gap_penalised'):
       row[k], row[k + '_std'] = _mean_std([r.get(k) for r in runs])
     gaps = [r['transfer_gap'] for r in runs
@@ -822,10 +827,11 @@ def table(summary: dict[str, Any]) -> str:
   lines = [
       '| robot | option | K | runs (fits) | MJX return | distance (m) | model '
       'predicted | transfer gap | gap median (≤ 10 %) | penalised forecast '
-      '(≤ MJX) | its gap | disagreement | replay error at 10 | distance / '
-      'single | further than single, Δ distance (m) | targets |',
+      '(≤ MJX) | its gap | disagreement | replay error at 10 | replay speed '
+      '/ MJX | distance / single | further than single, Δ distance (m) | '
+      'targets |',
       '|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|---:|'
-      '---:|---|']
+      '---:|---:|---|']
   for r in summary['rows']:
     ratio = r['distance_over_single']
     below = r['penalised_below_mjx']
@@ -850,6 +856,7 @@ def table(summary: dict[str, Any]) -> str:
         f'{median} | {penalised} | {penalised_gap} | '
         f'{_fmt(r["model_disagreement"], r["model_disagreement_std"])} | '
         f'{_fmt(r["replay_10"], r["replay_10_std"])} | '
+        f'{_fmt(r["replay_speed"], r["replay_speed_std"])} | '
         f'{"n/a" if ratio is None else f"{ratio:.2f}"} | '
         f'{_fmt_paired(r.get("paired"))} | {targets} |')
   with_forecasts = [r for r in summary['rows'] if r.get('forecasts')]

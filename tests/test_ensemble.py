@@ -924,6 +924,8 @@ def test_transfer_summary(tmp_path):
     rec = json.loads(f.read_text())
     rec['forecasts'] = {'step': {'return': 30.0 * (1 + g), 'gap': g,
                                  'distance': 1.0, 'length': 10.0}}
+    rec['eval']['replay']['forward_velocity'] = {
+        'name': 'vel_x', 'real_mean': 2.0, 'replay_mean': 1.0 + 2.0 * s}
     f.write_text(json.dumps(rec))
   summary = bench.main(['--summary', str(tmp_path), '--out',
                         str(tmp_path / 't.md')])
@@ -960,6 +962,11 @@ def test_transfer_summary(tmp_path):
   assert rows['single']['mjx_return'] == pytest.approx(11.0)
   assert rows['single']['mjx_return_std'] == pytest.approx(1.0)
   assert rows['single']['replay_10'] == pytest.approx(0.2)
+  # The replay's speed over MJX's, where the records keep it (episode's
+  # fits 0 and 1 below): 0.5 and 1.5, mean 1.0; the older records, n/a.
+  assert rows['episode']['replay_speed'] == pytest.approx(1.0)
+  assert rows['episode']['replay_speed_std'] == pytest.approx(2 ** -0.5)
+  assert rows['single']['replay_speed'] is None
   assert rows['episode']['distance_over_single'] == pytest.approx(2.5)
   assert rows['single_short']['distance_over_single'] == pytest.approx(4.0)
   assert rows['episode']['targets'] == {'gap': True, 'not_worse': True,

@@ -7,19 +7,13 @@ group), per K; and per (fit, penalty) group of at least 5 runs.
 
   cd benchmarks/results/transfer && python penalty_scale_s64/rank.py > penalty_scale_s64/rank.md
 """
-import glob
-import json
-
 import numpy as np
 
+from mopo_runs import mopo_runs
+
 runs = {}
-for f in sorted(glob.glob('**/transfer_halfcheetah_walk_*.json', recursive=True)):
-  d = json.load(open(f))
-  o = d.get('model_env_options', {})
-  if (o.get('dataset_starts') != 1.0 or d['ppo_config'].get('episode_length') != 20
-      or d.get('tiny') or o.get('member', 'mean') != 'mean'
-      or not o.get('disagreement_penalty') or o.get('reanchor_every')):
-    continue
+for f, d in mopo_runs():
+  o = d['model_env_options']
   key = ((d['fit']['train_fingerprint'], d['seed']), o['disagreement_penalty'],
          d['ppo_seed'])
   runs[key] = (d['members'], d['backend'], d['mjx_return'], d['model_predicted_return'])

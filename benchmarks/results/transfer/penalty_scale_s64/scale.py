@@ -8,19 +8,13 @@ penalty. A penalty c / d50 would charge each fit by its own scale.
 
   cd benchmarks/results/transfer && python penalty_scale_s64/scale.py > penalty_scale_s64/scale.md
 """
-import glob
-import json
-
 import numpy as np
 
+from mopo_runs import mopo_runs
+
 fits = {}
-for f in sorted(glob.glob('**/transfer_halfcheetah_walk_*.json', recursive=True)):
-  d = json.load(open(f))
-  o = d.get('model_env_options', {})
-  if (o.get('dataset_starts') != 1.0 or d['ppo_config'].get('episode_length') != 20
-      or d.get('tiny') or o.get('member', 'mean') != 'mean'
-      or not o.get('disagreement_penalty') or o.get('reanchor_every')):
-    continue
+for f, d in mopo_runs():
+  o = d['model_env_options']
   q = (d['fit'].get('disagreement') or {}).get('quantiles', {})
   if '0.5' not in q:
     continue

@@ -19,7 +19,8 @@ with _contextlib.redirect_stdout(_io.StringIO()):
 
 from zsl_jax.envs.mjx_env import RobotEnv, load_model
 from zsl_jax.envs.robots import ROBOTS, RobotConfig, get_robot
-from zsl_jax.envs.sensors import VELOCITY_FRAMES, SensorSpec, velocity_frame
+from zsl_jax.envs.sensors import (VELOCITY_FRAMES, SensorSpec, forward_velocity,
+                                   velocity_frame)
 from zsl_jax.envs.tasks import (TASKS, TaskContext, fallen, get_task,
                                 register_task, reward_and_done)
 
@@ -46,5 +47,6 @@ def sensor_spec(robot: str, velocity_frame: str = 'world') -> SensorSpec:
 
 
 __all__ = ['ROBOTS', 'TASKS', 'VELOCITY_FRAMES', 'RobotConfig', 'RobotEnv', 'SensorSpec',
-           'TaskContext', 'fallen', 'get_robot', 'get_task', 'make',
-           'register_task', 'reward_and_done', 'sensor_spec', 'velocity_frame']
+           'TaskContext', 'fallen', 'forward_velocity', 'get_robot', 'get_task',
+           'make', 'register_task', 'reward_and_done', 'sensor_spec',
+           'velocity_frame']

@@ -52,6 +52,12 @@ def velocity_frame(names: Sequence[str]) -> str:
   return 'heading' if 'vel_fwd' in names else 'world'
 
 
+def forward_velocity(names: Sequence[str]) -> str:
+  """The name of the forward velocity among sensor ``names``: ``vel_fwd``
+  (along the heading) or ``vel_x`` (world x)."""
+  return 'vel_fwd' if velocity_frame(names) == 'heading' else 'vel_x'
+
+
 @dataclasses.dataclass(frozen=True)
 class SensorSpec:
   """Names every dimension of a robot's sensor state.
@@ -88,7 +94,7 @@ class SensorSpec:
   def forward(self) -> str:
     """The name of the forward velocity: ``vel_x`` (world x) or ``vel_fwd``
     (along the heading)."""
-    return 'vel_fwd' if self.velocity_frame == 'heading' else 'vel_x'
+    return forward_velocity(self.names)
 
   @property
   def lateral(self) -> str | None:

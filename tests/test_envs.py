@@ -229,6 +229,8 @@ def test_heading_frame_turns_the_base_velocity_with_the_yaw(robot):
   world, heading = envs.make(robot), envs.make(robot, velocity_frame='heading')
   assert heading.spec.velocity_frame == 'heading'
   assert heading.spec.forward == 'vel_fwd' and world.spec.forward == 'vel_x'
+  assert (envs.forward_velocity(heading.spec.names),
+          envs.forward_velocity(world.spec.names)) == ('vel_fwd', 'vel_x')
   assert heading.spec.lateral == 'vel_side' and world.spec.lateral == 'vel_y'
   # Only the two horizontal velocities are renamed, in place.
   swap = {'vel_x': 'vel_fwd', 'vel_y': 'vel_side'}

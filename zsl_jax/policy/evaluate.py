@@ -337,9 +337,9 @@ def replay_error(model, real: dict[str, Any], names,
       s_n[:, 0], jnp.asarray(real['actions'], jnp.float32))
   err = np.asarray((pred_n - s_n[:, 1:]) ** 2)             # [E, T, D]
   alive = np.asarray(real['alive'], bool)                   # [E, T]
-  forward = next((n for n in ('vel_fwd', 'vel_x') if n in names), None)
+  forward = envs_lib.forward_velocity(names)
   velocity = None
-  if forward is not None and alive.any():
+  if forward in names and alive.any():
     i = list(names).index(forward)
     pred = np.asarray(norm.denormalize(pred_n))[..., i]     # [E, T]
     velocity = {'name': forward,

@@ -9,8 +9,10 @@
 #   W=/tmp/hcc7/w CORR="--action-correlation 0,0.9" SUB=correlated bash run.sh 15 "1 11 12 13 14"   # session 64
 #   python table.py > table.md
 B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python
-H=$(cd "$(dirname "$0")" && pwd)/${SUB:-}; mkdir -p $H
-C="--robot halfcheetah --work-dir ${W:-/tmp/hcw7/w} --eval-seed 0 --fit-epochs 8 --seed 7 --members 3 ${CORR:-} --forecasts episode,step --out-dir $H"
+# OUT_DIR writes elsewhere (replay_cpu_s64 does), and FORECASTS="" records no
+# forecasts beyond the members' mean.
+H=${OUT_DIR:-$(cd "$(dirname "$0")" && pwd)}/${SUB:-}; mkdir -p $H
+C="--robot halfcheetah --work-dir ${W:-/tmp/hcw7/w} --eval-seed 0 --fit-epochs 8 --seed 7 --members 3 ${CORR:-} ${FORECASTS---forecasts episode,step} --out-dir $H"
 cd /tmp
 for p in $2; do
   $PY $B $C --option penalty --penalty $1 --dataset-starts 1.0 --ppo episode_length=20 --label penalty$1_k3_ds_h20 --ppo-seed $p > $H/mopo$1_p$p.log 2>&1

@@ -409,6 +409,8 @@ def run_transfer(args) -> dict[str, Any]:
   t0 = time.perf_counter()
   artifact, hist = train_policy(env, ppo, progress=args.progress)
   ppo_s = time.perf_counter() - t0
+  if args.save_policy:  # e.g. to collect the policy's own data with it
+    artifact.save(args.save_policy)
   episodes = args.episodes or (TINY['episodes'] if args.tiny else 16)
   length = TINY['episode_length'] if args.tiny else None
   # What the model's prediction is (not a shaping of PPO's reward): the
@@ -463,6 +465,7 @@ def run_transfer(args) -> dict[str, Any]:
       'velocity_frame': args.velocity_frame,
       'seed': int(args.seed), 'ppo_seed': int(ppo.seed),
       'eval_seed': eval_seed(args), 'tiny': bool(args.tiny), 'data': data_path,
+      'saved_policy': args.save_policy,
       'action_correlation': np.asarray(args.action_correlation).tolist(),
       'train_tuples': int(train.num_tuples), 'members': int(members),
       'bootstrap': bool(fit_record['bootstrap']),
@@ -1014,6 +1017,9 @@ def parse(argv=None) -> argparse.Namespace:
                  'from its own prediction every N steps (ModelEnv\'s '
                  'reanchor_every; recorded as forecasts reanchorN, tabled by '
                  '--summary)')
+  p.add_argument('--save-policy', default=None, metavar='DIR',
+                 help='also save the trained policy there (zsl eval and '
+                 'zsl collect --policy load it)')
   p.add_argument('--data', default=None, help='dataset .npz (collected '
                  'there if missing; default WORK_DIR/data/ROBOT.npz)')
   p.add_argument('--data-seed', type=int, default=0)

@@ -84,6 +84,58 @@ def test_collect_with_correlated_actions():
   assert lag1 > 0.7  # independent draws give ~0
 
 
+def test_collect_with_a_policy_acts_on_each_state():
+  import jax.numpy as jnp
+  from zsl_jax.policy.train import Policy
+  names = envs.sensor_spec('hopper').names
+  # Sampled actions (deterministic=False) are a function of the state the
+  # env is in; the mean (True) would be zeros.
+  apply = lambda params, obs, rng, det: jnp.where(  # noqa: E731
+      det, 0.0, jnp.tanh(params * obs[:3]))
+  policy = Policy(params=jnp.float32(2.0), apply=apply, robot='hopper',
+                  task='walk', sensor_names=names)
+  ds = data.collect('hopper', 240, num_envs=4, seed=3, episode_length=EPISODE,
+                    policy=policy)
+  np.testing.assert_allclose(ds.actions, np.tanh(2.0 * ds.obs[..., :3]),
+                             atol=1e-6)
+  assert ds.meta['actions'] == 'policy (walk, sampled)'
+  assert ds.meta['policy'] == {'task': 'walk', 'path': None}
+  assert ds.dones.any(axis=1).all()  # still reset at the time limit
+  other = Policy(params=jnp.float32(1.0), apply=apply, robot='ant',
+                 task='walk', sensor_names=names)
+  with pytest.raises(ValueError, match="robot 'ant', not 'hopper'"):
+    data.collect('hopper', 40, num_envs=2, policy=other)
+  with pytest.raises(ValueError, match='random actions'):
+    data.collect('hopper', 40, num_envs=2, policy=policy,
+                 action_correlation=0.5)
+
+
+def test_concatenate_stacks_rows_and_refuses_mismatches(hopper_data):
+  ds = hopper_data
+  both = data.concatenate([ds, ds.select(np.array([2, 0]))])
+  assert both.num_envs == 6 and both.num_tuples == 360
+  np.testing.assert_array_equal(both.obs[4], ds.obs[2])
+  np.testing.assert_array_equal(both.dones[:4], ds.dones)
+  assert [p['num_envs'] for p in both.meta['parts']] == [4, 2]
+  assert both.meta['parts'][0]['fingerprint'] == ds.fingerprint()
+  assert both.meta['num_tuples'] == 360 and 'part' not in both.meta
+  # Windows never join two parts: each row stays one stream.
+  assert len(both.window_starts(20)) == (len(ds.window_starts(20)) + sum(
+      (ds.window_starts(20)[:, 0] == r).sum() for r in (2, 0)))
+  train, val = both.split(num_val_envs=1)
+  assert train.num_envs == 5 and val.num_envs == 1
+  short = data.Dataset(*(getattr(ds, k)[:, :30] for k in data._ARRAYS),
+                       meta=ds.meta)
+  with pytest.raises(ValueError, match='steps per row 30'):
+    data.concatenate([ds, short])
+  fast = data.Dataset(*(getattr(ds, k) for k in data._ARRAYS),
+                      meta=dict(ds.meta, dt=2 * ds.meta['dt']))
+  with pytest.raises(ValueError, match='dt'):
+    data.concatenate([ds, fast])
+  with pytest.raises(ValueError, match='at least one'):
+    data.concatenate([])
+
+
 def test_auto_reset_and_stream_continuity(hopper_data):
   ds = hopper_data
   # Episodes end at the time limit (or earlier, by a fall).

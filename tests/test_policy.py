@@ -658,6 +658,41 @@ def test_zsl_run_data_file(dataset, tmp_path, capsys):
   assert rc == 2 and 'holds ant data, not hopper' in capsys.readouterr().err
 
 
+def test_cli_collect_with_the_policy_then_merge(trained, dataset, tmp_path,
+                                                capsys):
+  # MBPO's data: the trained policy drives the real robot, and its rows join
+  # a dataset of as many steps per row for a refit.
+  from zsl_jax import cli
+  _, _, _, out = trained
+  pol = str(tmp_path / 'policy.npz')
+  argv = ['collect', '--robot', ROBOT, '--steps', '40', '--envs', '4',
+          '--episode-length', '5', '--policy', out, '--out', pol,
+          '--no-progress']
+  assert cli.main(argv) == 0
+  ds = zsl_jax.data.load(pol)
+  assert ds.obs.shape[:2] == (4, 10) and ds.dones[:, 4].all()
+  assert ds.meta['actions'] == 'policy (walk, sampled)'
+  assert ds.meta['policy']['path'] == out
+  assert np.abs(ds.actions).max() <= 1.0 and ds.actions.std() > 0
+  # The stochastic policy's draws: a row's actions differ from the same
+  # policy's mean actions at the states it was in.
+  mean = trained[0].policy()(jnp.asarray(ds.obs), jax.random.PRNGKey(0))
+  assert not np.allclose(ds.actions, np.asarray(mean), atol=1e-3)
+  rnd = dataset.save(str(tmp_path / 'random.npz'))
+  merged = str(tmp_path / 'merged.npz')
+  capsys.readouterr()
+  assert cli.main(['merge', rnd, pol, '--out', merged]) == 0
+  assert f'{ROBOT}: 80 transitions in 8 rows (4 + 4) x 10 steps' in \
+      capsys.readouterr().out
+  both = zsl_jax.data.load(merged, robot=ROBOT)
+  np.testing.assert_array_equal(both.actions[4:], ds.actions)
+  assert [p['num_envs'] for p in both.meta['parts']] == [4, 4]
+  # Another robot's collection is refused before any compile.
+  assert cli.main(argv[:2] + ['hopper'] + argv[3:-3] + [
+      '--out', str(tmp_path / 'h.npz'), '--no-progress']) == 2
+  assert "robot 'ant', not 'hopper'" in capsys.readouterr().err
+
+
 def test_cli_train_then_eval(model, tmp_path, capsys):
   from zsl_jax import cli
   # As the README runs them (zsl fit --out runs/ant/model): train writes

@@ -221,6 +221,56 @@ class Dataset:
     return path
 
 
+def concatenate(datasets: Sequence[Dataset]) -> Dataset:
+  """One dataset of the rows of several (e.g. random data and a policy's).
+
+  The parts must be of one robot and sensor layout, with as many steps per
+  row (collect the second with ``num_steps = num_envs * steps_per_env`` of
+  the first). Rows stay whole streams, so :meth:`Dataset.split` still keeps
+  episodes out of validation, and a window never joins two parts.
+
+  Args:
+    datasets: the parts, [E_i, T, ...] each.
+
+  Returns:
+    [sum E_i, T, ...]; its meta is the first part's with the counts summed,
+    the parts' ``actions`` joined, and ``parts``: each part's rows, seed,
+    actions and fingerprint.
+
+  Raises:
+    ValueError: no parts, or parts of other robots, sensors, action sizes,
+      steps per row or physics steps (``dt``, where both parts record it).
+  """
+  datasets = list(datasets)
+  if not datasets:
+    raise ValueError('concatenate needs at least one dataset')
+  first = datasets[0]
+  for i, ds in enumerate(datasets[1:], 1):
+    for what, a, b in (
+        ('robot', first.robot, ds.robot),
+        ('sensor names', first.sensor_names, ds.sensor_names),
+        ('action size', first.action_size, ds.action_size),
+        ('steps per row', first.steps_per_env, ds.steps_per_env),
+        ('dt', first.meta.get('dt'), ds.meta.get('dt'))):
+      if a != b and not (what == 'dt' and None in (a, b)):  # dt: if known
+        raise ValueError(f'dataset {i} has {what} {b!r}, dataset 0 {a!r}')
+  arrays = {k: np.concatenate([getattr(ds, k) for ds in datasets], axis=0)
+            for k in _ARRAYS}
+  parts = [{'num_envs': ds.num_envs, 'seed': ds.meta.get('seed'),
+            'actions': ds.meta.get('actions'),
+            'fingerprint': ds.fingerprint()} for ds in datasets]
+  e = arrays['obs'].shape[0]
+  meta = dict(first.meta, num_envs=int(e),
+              num_tuples=int(e * first.steps_per_env),
+              actions=' + '.join(dict.fromkeys(
+                  str(p['actions']) for p in parts)),
+              collect_seconds=float(sum(ds.meta.get('collect_seconds', 0.0)
+                                        for ds in datasets)),
+              parts=parts)
+  meta.pop('part', None)
+  return Dataset(**arrays, meta=meta)
+
+
 def gather_windows(obs, actions, next_obs, starts, n: int):
   """Pure-jax window gather, usable inside a jitted training step.
 
@@ -328,11 +378,12 @@ def where_run() -> dict[str, str]:
 
 
 def make_collect_fn(env, num_envs: int, block: int, reset_every: int,
-                    action_correlation: float | Sequence[float] = 0.0):
+                    action_correlation: float | Sequence[float] = 0.0,
+                    policy=None):
   """Builds a jitted function that advances ``num_envs`` envs ``block`` steps.
 
-  Random actions (see :func:`random_actions`), auto-reset on termination or
-  time limit. Fresh reset states are drawn once every ``reset_every`` steps
+  Random actions (see :func:`random_actions`), or a policy's, auto-reset on
+  termination or time limit. Fresh reset states are drawn once every ``reset_every`` steps
   (an MJX reset costs about a physics step, so drawing one every step would
   cost up to a fifth of the rollout); an env that ends twice within one such
   stretch starts from the same fresh state twice, which is harmless for a
@@ -346,6 +397,9 @@ def make_collect_fn(env, num_envs: int, block: int, reset_every: int,
     action_correlation: rho of the actions' AR(1) process (0: independent),
       or a list of rhos dealt out over the envs in turn (see
       :func:`env_correlations`).
+    policy: a :class:`zsl_jax.policy.train.Policy` whose stochastic actions
+      (PPO's sampling, not its mean) replace the random ones; its params
+      are constants of the compiled function.
 
   Returns:
     ``fn(state, t, rng, noise) -> (state, t, noise, record)`` with ``record``
@@ -360,9 +414,16 @@ def make_collect_fn(env, num_envs: int, block: int, reset_every: int,
   step = jax.vmap(env.step)
   num_chunks = block // reset_every
 
+  def act(key, obs, noise):
+    if policy is None:
+      return random_actions(key, noise, rho)
+    keys = jax.random.split(key, num_envs)
+    return jax.vmap(lambda o, k: policy.apply(policy.params, o, k, False))(
+        obs, keys), noise
+
   def one_step(carry, key):
     state, t, noise, fresh = carry
-    action, noise = random_actions(key, noise, rho)
+    action, noise = act(key, state.obs, noise)
     nxt = step(state, action)
     t = t + 1
     terminated = nxt.done > 0
@@ -468,9 +529,10 @@ def random_actions(key: jax.Array, noise: jax.Array, rho
 def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
             block: int = 100, reset_every: int = 10,
             action_correlation: float | Sequence[float] = 0.0,
+            policy=None,
             progress: bool | Callable[[int, int], None] = False,
             devices=None, **env_kwargs) -> Dataset:
-  """Collects random-action rollouts of a robot.
+  """Collects random-action rollouts of a robot (or a policy's).
 
   Args:
     robot: robot name.
@@ -484,6 +546,12 @@ def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
       in (0, 1) for uniform actions correlated over ~1 / (1 - rho) steps
       (see :func:`random_actions`); a list (e.g. ``(0, 0.9)``) deals its
       values out over the envs in turn, a mixture of both kinds of data.
+    policy: a trained policy (a ``Policy``, ``PolicyArtifact`` or saved
+      folder) to act instead of the random draws: the robot then goes where
+      that policy drives it, with PPO's own exploration noise (its sampled,
+      not its mean, action), which random actions rarely reach (MBPO's
+      data; :func:`concatenate` joins it to a random dataset for a refit).
+      Its sensors must be the robot's; its velocity frame is the default.
     progress: True for a tqdm bar, or a callable ``(done_steps, total)``.
     devices: devices to spread the envs over (default: all local ones); the
       envs are split over them when there are several and ``num_envs``
@@ -501,11 +569,25 @@ def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
                       ('block', block), ('reset_every', reset_every)):
     if not isinstance(value, (int, np.integer)) or value <= 0:
       raise ValueError(f'{name} must be a positive integer, got {value!r}')
+  source = None
+  if policy is not None:
+    from zsl_jax.policy.evaluate import _as_policy  # lazily: policy -> data
+    source = policy if isinstance(policy, str) else None
+    policy = _as_policy(policy)
+    if env_kwargs.get('velocity_frame') is None:
+      env_kwargs['velocity_frame'] = envs.velocity_frame(policy.sensor_names)
+    if action_correlation not in (0, 0.0):
+      raise ValueError('action_correlation applies to random actions, not '
+                       'to a policy\'s')
   env = envs.make(robot, task='walk', **env_kwargs)  # walk: falls end episodes
+  if policy is not None:
+    env.spec.require('the policy', policy.robot, policy.sensor_names,
+                     'collect with a policy of this robot and frame')
   steps_per_env = math.ceil(num_steps / num_envs / reset_every) * reset_every
   block = min(max(reset_every, block // reset_every * reset_every),
               steps_per_env)
-  fn = make_collect_fn(env, num_envs, block, reset_every, action_correlation)
+  fn = make_collect_fn(env, num_envs, block, reset_every, action_correlation,
+                       policy)
 
   rng = jax.random.PRNGKey(seed)
   rng, key = jax.random.split(rng)
@@ -553,8 +635,11 @@ def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
       'episode_length': env.episode_length, 'n_frames': env.robot.n_frames,
       'velocity_frame': env.robot.velocity_frame,
       'termination': 'falls and time limit', 'reset_every': reset_every,
-      'actions': 'uniform [-1, 1], ' + describe_correlation(
-          action_correlation),
+      'actions': ('uniform [-1, 1], ' + describe_correlation(
+          action_correlation) if policy is None else
+                  f'policy ({policy.task}, sampled)'),
+      'policy': None if policy is None else {'task': policy.task,
+                                             'path': source},
       'action_correlation': np.asarray(action_correlation,
                                        np.float64).tolist(),
       'collect_seconds': seconds, 'versions': versions(),

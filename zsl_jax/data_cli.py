@@ -98,12 +98,29 @@ def register(sub) -> None:
                  '1 / (1 - RHO) steps, so the data holds sustained pushes too; '
                  'a list such as 0,0.9 deals its values out over the envs')
   add_velocity_frame_arg(p)
+  p.add_argument('--policy', default=None, metavar='DIR',
+                 help='act with this trained policy (zsl train --out, or a '
+                 'saved policy folder) instead of random actions: its sampled '
+                 'actions, PPO\'s exploration noise included, so the data '
+                 'covers the states it drives the robot to (join it to a '
+                 'random dataset with zsl merge, then fit again)')
   p.add_argument('--seed', type=int, default=0)
   p.add_argument('--out', required=True, help='output .npz file')
   p.add_argument('--force', action='store_true',
                  help='overwrite an existing output file')
   p.add_argument('--no-progress', action='store_true')
   p.set_defaults(func=run)
+
+  m = sub.add_parser(
+      'merge', help='join datasets of one robot into one file',
+      description='Stacks the rows of several datasets (random ones, a '
+      'policy\'s) of one robot and sensor layout, with as many steps per '
+      'row, into one .npz file that zsl fit reads like any other.')
+  m.add_argument('inputs', nargs='+', help='dataset .npz files')
+  m.add_argument('--out', required=True, help='output .npz file')
+  m.add_argument('--force', action='store_true',
+                 help='overwrite an existing output file')
+  m.set_defaults(func=run_merge)
 
 
 def run(args) -> int:
@@ -116,6 +133,7 @@ def run(args) -> int:
   # None keeps the robot's own episode length and frame (RobotEnv's rule).
   ds = data.collect(args.robot, args.steps, num_envs=num_envs, seed=args.seed,
                     action_correlation=args.action_correlation,
+                    policy=args.policy,
                     progress=not args.no_progress,
                     episode_length=args.episode_length,
                     velocity_frame=args.velocity_frame)
@@ -125,4 +143,17 @@ def run(args) -> int:
         f'{ds.steps_per_env} steps, {ds.num_episodes:,} episodes, '
         f'{int(ds.terminated.sum()):,} falls, '
         f'{ds.meta["collect_seconds"]:.1f} s -> {path} ({size_mb:.1f} MiB)')
+  return 0
+
+
+def run_merge(args) -> int:
+  from zsl_jax import data
+  out = args.out if args.out.endswith('.npz') else args.out + '.npz'
+  if os.path.exists(out) and not args.force:
+    raise FileExistsError(f'{out} exists; pass --force to overwrite it')
+  ds = data.concatenate([data.load(p) for p in args.inputs])
+  path = ds.save(out, force=args.force)
+  print(f'{ds.robot}: {ds.num_tuples:,} transitions in {ds.num_envs} rows '
+        f'({" + ".join(str(p["num_envs"]) for p in ds.meta["parts"])}) x '
+        f'{ds.steps_per_env} steps -> {path}')
   return 0

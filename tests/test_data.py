@@ -119,6 +119,8 @@ def test_concatenate_stacks_rows_and_refuses_mismatches(hopper_data):
   assert [p['num_envs'] for p in both.meta['parts']] == [4, 2]
   assert both.meta['parts'][0]['fingerprint'] == ds.fingerprint()
   assert both.meta['num_tuples'] == 360 and 'part' not in both.meta
+  again = data.concatenate([both, ds])  # a loop's second round
+  assert [p['num_envs'] for p in again.meta['parts']] == [4, 2, 4]
   # Windows never join two parts: each row stays one stream.
   assert len(both.window_starts(20)) == (len(ds.window_starts(20)) + sum(
       (ds.window_starts(20)[:, 0] == r).sum() for r in (2, 0)))

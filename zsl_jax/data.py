@@ -235,7 +235,8 @@ def concatenate(datasets: Sequence[Dataset]) -> Dataset:
   Returns:
     [sum E_i, T, ...]; its meta is the first part's with the counts summed,
     the parts' ``actions`` joined, and ``parts``: each part's rows, seed,
-    actions and fingerprint.
+    actions and fingerprint (a part that was itself joined contributes its
+    own parts, so a refit loop's file lists every collection).
 
   Raises:
     ValueError: no parts, or parts of other robots, sensors, action sizes,
@@ -256,9 +257,11 @@ def concatenate(datasets: Sequence[Dataset]) -> Dataset:
         raise ValueError(f'dataset {i} has {what} {b!r}, dataset 0 {a!r}')
   arrays = {k: np.concatenate([getattr(ds, k) for ds in datasets], axis=0)
             for k in _ARRAYS}
-  parts = [{'num_envs': ds.num_envs, 'seed': ds.meta.get('seed'),
-            'actions': ds.meta.get('actions'),
-            'fingerprint': ds.fingerprint()} for ds in datasets]
+  parts = []
+  for ds in datasets:  # a joined part lists its own parts, not itself
+    parts.extend(ds.meta.get('parts') or [{
+        'num_envs': ds.num_envs, 'seed': ds.meta.get('seed'),
+        'actions': ds.meta.get('actions'), 'fingerprint': ds.fingerprint()}])
   e = arrays['obs'].shape[0]
   meta = dict(first.meta, num_envs=int(e),
               num_tuples=int(e * first.steps_per_env),

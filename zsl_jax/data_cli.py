@@ -78,8 +78,8 @@ def register(sub) -> None:
   p = sub.add_parser(
       'collect', help='collect random-action rollouts of a robot',
       description='Steps NUM_ENVS copies of a robot with uniform random '
-      'actions (all in vmap, on whatever device jax has) and saves every '
-      'transition to one .npz file.')
+      'actions, or a trained policy\'s (--policy), all in vmap on whatever '
+      'device jax has, and saves every transition to one .npz file.')
   p.add_argument('--robot', required=True, type=choice_of(envs.ROBOTS, 'robot'),
                  help=f'one of: {", ".join(envs.ROBOTS)}')
   p.add_argument('--steps', type=positive_int, default=105_000,

@@ -6,7 +6,8 @@ refit model's own policies do what it forecasts?
 MJX from the transfer runs' starts (16 episodes, eval seed 0, 200 steps);
 the forecast is the members' mean from the same starts (the transfer
 records' "model predicted"); the replay is the model fed the real actions
-(evaluate.replay_error). Writes cross.json beside this file.
+(evaluate.replay_error); the disagreement is the members' along the
+forecast, per counted step. Writes cross.json beside this file.
 
     python benchmarks/results/transfer/refit_cpu_s65/cross.py > cross.md
 """
@@ -39,16 +40,18 @@ def main() -> None:
                    'mjx_return': real, 'distance': r['policy']['distance_mean'],
                    'forecast': pred, 'gap': abs(pred - real) / abs(real),
                    'mjx_vel_x': v['real_mean'], 'replay_vel_x': v['replay_mean'],
-                   'replay_mse_10': r['replay']['mse'].get('10')})
+                   'replay_mse_10': r['replay']['mse'].get('10'),
+                   'disagreement': r['model']['disagreement_mean']})
       print(name, mname, f'{rows[-1]["gap"]:.3f}', file=sys.stderr)
   json.dump(rows, open(os.path.join(HERE, 'cross.json'), 'w'), indent=1)
   print('| policy | model | MJX distance (m) | MJX return | forecast | gap '
-        '| replay vel_x / MJX | replay MSE at 10 steps |')
-  print('|---|---|---:|---:|---:|---:|---:|---:|')
+        '| replay vel_x / MJX | replay MSE at 10 steps | disagreement |')
+  print('|---|---|---:|---:|---:|---:|---:|---:|---:|')
   for r in rows:
     print(f"| {r['policy']} | {r['model']} | {r['distance']:.2f} "
           f"| {r['mjx_return']:.1f} | {r['forecast']:.1f} | {100 * r['gap']:.0f} % "
-          f"| {r['replay_vel_x'] / r['mjx_vel_x']:.2f} | {r['replay_mse_10']:.3f} |")
+          f"| {r['replay_vel_x'] / r['mjx_vel_x']:.2f} | {r['replay_mse_10']:.3f} "
+          f"| {r['disagreement']:.3f} |")
 
 
 if __name__ == '__main__':

@@ -386,11 +386,11 @@ def make_collect_fn(env, num_envs: int, block: int, reset_every: int,
   """Builds a jitted function that advances ``num_envs`` envs ``block`` steps.
 
   Random actions (see :func:`random_actions`), or a policy's, auto-reset on
-  termination or time limit. Fresh reset states are drawn once every ``reset_every`` steps
-  (an MJX reset costs about a physics step, so drawing one every step would
-  cost up to a fifth of the rollout); an env that ends twice within one such
-  stretch starts from the same fresh state twice, which is harmless for a
-  random dataset.
+  termination or time limit. Fresh reset states are drawn once every
+  ``reset_every`` steps (an MJX reset costs about a physics step, so drawing
+  one every step would cost up to a fifth of the rollout); an env that ends
+  twice within one such stretch starts from the same fresh state twice,
+  which is harmless for a random dataset.
 
   Args:
     env: a robot env (brax contract, unbatched).

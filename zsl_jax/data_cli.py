@@ -123,12 +123,18 @@ def register(sub) -> None:
   m.set_defaults(func=run_merge)
 
 
-def run(args) -> int:
-  from zsl_jax import data
+def new_output(args) -> str:
+  """``--out`` with its ``.npz``; refuses an existing file without
+  ``--force`` before any work is spent on it."""
   out = args.out if args.out.endswith('.npz') else args.out + '.npz'
   if os.path.exists(out) and not args.force:
-    # Refuse before spending minutes collecting.
     raise FileExistsError(f'{out} exists; pass --force to overwrite it')
+  return out
+
+
+def run(args) -> int:
+  from zsl_jax import data
+  out = new_output(args)  # before spending minutes collecting
   num_envs = args.envs or max(1, args.steps // 1000)
   # None keeps the robot's own episode length and frame (RobotEnv's rule).
   ds = data.collect(args.robot, args.steps, num_envs=num_envs, seed=args.seed,
@@ -148,9 +154,7 @@ def run(args) -> int:
 
 def run_merge(args) -> int:
   from zsl_jax import data
-  out = args.out if args.out.endswith('.npz') else args.out + '.npz'
-  if os.path.exists(out) and not args.force:
-    raise FileExistsError(f'{out} exists; pass --force to overwrite it')
+  out = new_output(args)
   ds = data.concatenate([data.load(p) for p in args.inputs])
   path = ds.save(out, force=args.force)
   print(f'{ds.robot}: {ds.num_tuples:,} transitions in {ds.num_envs} rows '

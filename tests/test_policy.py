@@ -21,7 +21,8 @@ from zsl_jax import envs
 from zsl_jax.policy import config as cfg_lib
 from zsl_jax.policy.evaluate import evaluate, json_summary
 from zsl_jax.policy.model_env import ModelEnv, initial_states
-from zsl_jax.policy.train import PolicyArtifact, load_policy, train_policy
+from zsl_jax.policy.train import (PolicyArtifact, as_policy, load_policy,
+                                  train_policy)
 from zsl_jax.selfmodel import SelfModel, SelfModelConfig
 
 ROBOT = 'ant'
@@ -475,6 +476,11 @@ def test_policy_save_load_round_trip(trained, tmp_path):
   assert not np.allclose(b0, b1) and np.all(np.abs(np.asarray(b0)) <= 1.0)
   with pytest.raises(FileNotFoundError):
     load_policy(str(tmp_path / 'nothing'))
+  # as_policy: what evaluate and data.collect accept, one Policy from each.
+  for p in (path, artifact, loaded):
+    np.testing.assert_allclose(as_policy(p)(obs, key), a0, atol=1e-6)
+  with pytest.raises(TypeError, match='expected a Policy'):
+    as_policy(artifact.params)
 
 
 def test_policy_evaluates_in_mjx(trained, model):

@@ -574,9 +574,9 @@ def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
       raise ValueError(f'{name} must be a positive integer, got {value!r}')
   source = None
   if policy is not None:
-    from zsl_jax.policy.evaluate import _as_policy  # lazily: policy -> data
+    from zsl_jax.policy.train import as_policy  # lazily: policy -> data
     source = policy if isinstance(policy, str) else None
-    policy = _as_policy(policy)
+    policy = as_policy(policy)
     if env_kwargs.get('velocity_frame') is None:
       env_kwargs['velocity_frame'] = envs.velocity_frame(policy.sensor_names)
     if action_correlation not in (0, 0.0):

@@ -16,11 +16,11 @@ from zsl_jax.policy.config import PPOConfig, ppo_config, small, tiny
 from zsl_jax.policy.evaluate import (evaluate, forecast, forecasts,
                                      json_summary)
 from zsl_jax.policy.model_env import ModelEnv, initial_states
-from zsl_jax.policy.train import (Policy, PolicyArtifact,
+from zsl_jax.policy.train import (Policy, PolicyArtifact, as_policy,
                                   enable_compilation_cache, load_policy,
                                   train_policy)
 
-__all__ = ['ModelEnv', 'PPOConfig', 'Policy', 'PolicyArtifact',
+__all__ = ['ModelEnv', 'PPOConfig', 'Policy', 'PolicyArtifact', 'as_policy',
            'enable_compilation_cache', 'evaluate', 'forecast', 'forecasts',
            'initial_states',
            'json_summary', 'load_policy', 'ppo_config', 'small', 'tiny',

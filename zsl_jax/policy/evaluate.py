@@ -22,18 +22,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from zsl_jax import envs as envs_lib
-from zsl_jax.policy.train import Policy, PolicyArtifact, load_policy
-
-
-def _as_policy(policy) -> Policy:
-  if isinstance(policy, str):
-    return load_policy(policy)
-  if isinstance(policy, PolicyArtifact):
-    return policy.policy()
-  if not isinstance(policy, Policy):
-    raise TypeError(f'expected a Policy, PolicyArtifact or path, got '
-                    f'{type(policy)}')
-  return policy
+from zsl_jax.policy.train import as_policy
 
 
 def _rollout(env, apply, deterministic, episode_length, params, state, rng,
@@ -98,7 +87,7 @@ def _summary(arrays: dict[str, np.ndarray]) -> dict[str, float]:
 def _setup(policy, robot: str, task: str, episodes: int, seed: int):
   """The policy, the MJX env, the seed's key and its three draws (resets,
   the policy's rollout, the random floor) and the [E] reset states."""
-  policy = _as_policy(policy)
+  policy = as_policy(policy)
   # ValueError on unknown robot/task; the policy's sensor names say the
   # velocity frame its observations are in.
   env = envs_lib.make(robot, task=task, velocity_frame=envs_lib.velocity_frame(
@@ -161,7 +150,7 @@ def evaluate(policy, robot: str, task: str, episodes: int = 16, seed: int = 0,
   """
   policy, env, rng, (k_reset, k_roll, k_rand), state0 = _setup(
       policy, robot, task, episodes, seed)
-  others = {name: _as_policy(p) for name, p in (others or {}).items()}
+  others = {name: as_policy(p) for name, p in (others or {}).items()}
   for name, other in others.items():
     if name in ('policy', 'random', 'model'):
       raise ValueError(f'others: {name!r} names one of the evaluation\'s own '

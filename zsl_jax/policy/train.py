@@ -175,6 +175,23 @@ def load_policy(path: str, deterministic: bool = True) -> Policy:
   return PolicyArtifact.load(path).policy(deterministic)
 
 
+def as_policy(policy, deterministic: bool = True) -> Policy:
+  """A ``Policy`` from a ``Policy``, a ``PolicyArtifact`` or a saved
+  policy's path (what ``evaluate`` and ``data.collect`` accept).
+
+  Raises:
+    TypeError: anything else.
+  """
+  if isinstance(policy, str):
+    return load_policy(policy, deterministic)
+  if isinstance(policy, PolicyArtifact):
+    return policy.policy(deterministic)
+  if not isinstance(policy, Policy):
+    raise TypeError(f'expected a Policy, PolicyArtifact or path, got '
+                    f'{type(policy)}')
+  return policy
+
+
 # -- training -------------------------------------------------------------------
 def _latest_checkpoint(folder: str) -> tuple[str, int] | None:
   if not os.path.isdir(folder):

@@ -573,19 +573,20 @@ def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
     if not isinstance(value, (int, np.integer)) or value <= 0:
       raise ValueError(f'{name} must be a positive integer, got {value!r}')
   source = None
-  if policy is not None:
-    from zsl_jax.policy.train import as_policy  # lazily: policy -> data
-    source = policy if isinstance(policy, str) else None
-    policy = as_policy(policy)
-    if env_kwargs.get('velocity_frame') is None:
-      env_kwargs['velocity_frame'] = envs.velocity_frame(policy.sensor_names)
+  # walk: falls end episodes
+  if policy is None:
+    env = envs.make(robot, task='walk', **env_kwargs)
+  else:
+    # lazily: the policy package imports this module
+    from zsl_jax.policy.train import as_policy, env_for_policy
     if action_correlation not in (0, 0.0):
       raise ValueError('action_correlation applies to random actions, not '
                        'to a policy\'s')
-  env = envs.make(robot, task='walk', **env_kwargs)  # walk: falls end episodes
-  if policy is not None:
-    env.spec.require('the policy', policy.robot, policy.sensor_names,
-                     'collect with a policy of this robot and frame')
+    source = policy if isinstance(policy, str) else None
+    policy = as_policy(policy)
+    env = env_for_policy(policy, robot, 'walk',
+                         'collect with a policy of this robot and frame',
+                         **env_kwargs)
   steps_per_env = math.ceil(num_steps / num_envs / reset_every) * reset_every
   block = min(max(reset_every, block // reset_every * reset_every),
               steps_per_env)

@@ -22,7 +22,7 @@ import jax.numpy as jnp
 import numpy as np
 
 from zsl_jax import envs as envs_lib
-from zsl_jax.policy.train import as_policy
+from zsl_jax.policy.train import as_policy, env_for_policy
 
 
 def _rollout(env, apply, deterministic, episode_length, params, state, rng,
@@ -88,12 +88,7 @@ def _setup(policy, robot: str, task: str, episodes: int, seed: int):
   """The policy, the MJX env, the seed's key and its three draws (resets,
   the policy's rollout, the random floor) and the [E] reset states."""
   policy = as_policy(policy)
-  # ValueError on unknown robot/task; the policy's sensor names say the
-  # velocity frame its observations are in.
-  env = envs_lib.make(robot, task=task, velocity_frame=envs_lib.velocity_frame(
-      policy.sensor_names))
-  env.spec.require('the policy', policy.robot, policy.sensor_names,
-                   'train it again')
+  env = env_for_policy(policy, robot, task, 'train it again')
   if episodes < 1:
     raise ValueError(f'episodes must be positive, got {episodes}')
   rng = jax.random.PRNGKey(seed)

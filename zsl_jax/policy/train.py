@@ -192,6 +192,33 @@ def as_policy(policy, deterministic: bool = True) -> Policy:
   return policy
 
 
+def env_for_policy(policy: Policy, robot: str, task: str, remedy: str,
+                   **env_kwargs):
+  """The MJX env of ``robot`` and ``task`` for ``policy`` to run in.
+
+  In the velocity frame the policy's sensor names say (unless
+  ``env_kwargs`` sets ``velocity_frame``), checked against the policy's
+  robot and sensors, so a policy never drives an env it cannot read.
+
+  Args:
+    policy: a ``Policy``.
+    robot: the robot.
+    task: any registered task.
+    remedy: what the user should do on a mismatch, for the message.
+    **env_kwargs: further ``zsl_jax.envs.make`` options.
+
+  Raises:
+    ValueError: unknown robot or task, or a policy of another robot or
+      sensor layout.
+  """
+  from zsl_jax import envs  # lazily: loading a policy needs no MJX
+  if env_kwargs.get('velocity_frame') is None:
+    env_kwargs['velocity_frame'] = envs.velocity_frame(policy.sensor_names)
+  env = envs.make(robot, task=task, **env_kwargs)
+  env.spec.require('the policy', policy.robot, policy.sensor_names, remedy)
+  return env
+
+
 # -- training -------------------------------------------------------------------
 def _latest_checkpoint(folder: str) -> tuple[str, int] | None:
   if not os.path.isdir(folder):

@@ -1,0 +1,38 @@
+"""run.sh's rounds from the transfer records: MJX distance and return, the
+forecast (members' mean) and its gap, the model's replay of the policy's
+real actions (vel_x over MJX's, normalised MSE at 10 steps), the members'
+disagreement along the forecast, the penalty and the fit's best validation.
+
+    python benchmarks/results/transfer/refit_small_cpu_s66/table.py > table.md
+"""
+import glob
+import json
+import os
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+RUNS = (('round0', 'r21k_', '0', '21,000 random'),
+        ('round1', 'refit_penalty15', '1, raw', '+ 10,000 of round 0 seed 1\'s'),
+        ('round1', 'refit_scaled', '1, scaled', '+ 10,000 of round 0 seed 1\'s'),
+        ('control', 'rand31k', 'control', '+ 10,000 more random'))
+
+print('| round, penalty | data | PPO seed | penalty | MJX distance (m) '
+      '| MJX return | forecast | gap | replay vel_x / MJX '
+      '| replay MSE at 10 | disagreement | fit best val (members) |')
+print('|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|')
+for sub, label, name, what in RUNS:
+  files = glob.glob(os.path.join(HERE, sub, f'transfer_*_{label}*.json'))
+  for f in sorted(files, key=lambda f: json.load(open(f))['ppo_seed']):
+    d = json.load(open(f))
+    rep = d['eval']['replay']
+    v = rep['forward_velocity']
+    best = ', '.join(f'{b:.3f}' for b in d['fit']['best_val'])
+    pen = d['model_env_options']['disagreement_penalty']
+    print(f"| {name} | {what} | {d['ppo_seed']} | {pen:.1f} "
+          f"| {d['distance']:.2f} | {d['mjx_return']:.1f} "
+          f"| {d['model_predicted_return']:.1f} "
+          f"| {100 * d['transfer_gap']:.0f} % "
+          f"| {v['replay_mean'] / v['real_mean']:.2f} | {rep['mse']['10']:.3f} "
+          f"| {d['model_disagreement']:.3f} | {best} |")
+d = json.load(open(glob.glob(os.path.join(HERE, 'round0', '*.json'))[0]))
+print(f"\nRandom actions from the same starts: {d['random_distance']:.2f} m "
+      f"(return {d['random_return']:.1f}).")

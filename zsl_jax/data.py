@@ -573,7 +573,7 @@ def collect(robot: str, num_steps: int, num_envs: int = 100, seed: int = 0, *,
     if not isinstance(value, (int, np.integer)) or value <= 0:
       raise ValueError(f'{name} must be a positive integer, got {value!r}')
   source = None
-  # walk: falls end episodes
+  # task 'walk' in both branches: its falls end the data's episodes
   if policy is None:
     env = envs.make(robot, task='walk', **env_kwargs)
   else:

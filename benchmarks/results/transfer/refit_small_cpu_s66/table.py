@@ -13,6 +13,7 @@ HERE = os.path.dirname(os.path.abspath(__file__))
 RUNS = (('round0', 'r21k_', '0', '21,000 random'),
         ('round1', 'refit_penalty15', '1, raw', '+ 10,000 of round 0 seed 1\'s'),
         ('round1', 'refit_scaled', '1, scaled', '+ 10,000 of round 0 seed 1\'s'),
+        ('round2', 'refit2', '2', '+ 10,000 more of round 1 seed 1\'s'),
         ('control', 'rand31k', 'control', '+ 10,000 more random'))
 
 print('| round, penalty | data | PPO seed | penalty | MJX distance (m) '

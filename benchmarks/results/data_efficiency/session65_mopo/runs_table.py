@@ -1,13 +1,18 @@
-"""Per-run table of this folder's MOPO-style runs (hopper and ant, 1,000 and
-10,000 tuples), with the factors summarize.py computed in summary.json.
+"""Per-run table of a folder's MOPO-style runs (this one's: hopper and ant,
+1,000 and 10,000 tuples; session66_mopo's: walker2d and humanoid, 1,000,
+10,000 and 100,000), with the factors summarize.py computed in its
+summary.json.
 
-    python benchmarks/results/data_efficiency/session65_mopo/runs_table.py
+    python benchmarks/results/data_efficiency/session65_mopo/runs_table.py [FOLDER]
 """
 import glob
 import json
 import os
+import sys
 
-HERE = os.path.dirname(os.path.abspath(__file__))
+HERE = (sys.argv[1] if len(sys.argv) > 1
+        else os.path.dirname(os.path.abspath(__file__)))
+ROBOTS = ("hopper", "halfcheetah", "walker2d", "ant", "humanoid")  # the paper's order
 rows = {(r["robot"], r["tuples"], r["seed"]): r
         for r in json.load(open(os.path.join(HERE, "summary.json")))["rows"]
         if r["variant"] and r["velocity_frame"] == "world"}
@@ -15,7 +20,7 @@ print("| robot | tuples | seed | MJX return | model predicted | distance (m) "
       "| episode length (of the eval's) | baseline steps to its return | factor |")
 print("|---|---:|---:|---:|---:|---:|---:|---:|---:|")
 for f in sorted(glob.glob(os.path.join(HERE, "model_*.json")),
-                key=lambda f: (json.load(open(f))["robot"] != "hopper",
+                key=lambda f: (ROBOTS.index(json.load(open(f))["robot"]),
                                json.load(open(f))["tuples"],
                                json.load(open(f))["seed"])):
     d = json.load(open(f))

@@ -5,9 +5,7 @@
 # whether the policy's data or just 10,000 more tuples did it.
 #   bash control.sh   (about 30 min on 2 CPU cores, after run.sh)
 set -e
-D=$(cd "$(dirname "$0")" && pwd); B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python
-ZSL=/work/venv/bin/zsl; M=/tmp/mbs
-C="--robot halfcheetah --eval-seed 0 --fit-epochs 6 --seed 7 --members 3 --option penalty --dataset-starts 1.0 --ppo episode_length=20"
+. "$(dirname "$0")/common.sh"
 cd /tmp
 [ -e $M/rand10k.npz ] || $ZSL collect --robot halfcheetah --steps 10000 --envs 10 --episode-length 200 --seed 1 --out $M/rand10k.npz --no-progress
 [ -e $M/merged_rand.npz ] || $ZSL merge $M/r21k.npz $M/rand10k.npz --out $M/merged_rand.npz

@@ -6,9 +6,7 @@
 # than its round 1; does it here, from 21,000?
 #   bash round2.sh   (about 30 min on 2 CPU cores, after run.sh)
 set -e
-D=$(cd "$(dirname "$0")" && pwd); B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python
-ZSL=/work/venv/bin/zsl; M=/tmp/mbs
-C="--robot halfcheetah --eval-seed 0 --fit-epochs 6 --seed 7 --members 3 --option penalty --dataset-starts 1.0 --ppo episode_length=20"
+. "$(dirname "$0")/common.sh"
 cd /tmp
 [ -e $M/pol10k_r1.npz ] || $ZSL collect --robot halfcheetah --steps 10000 --envs 10 --episode-length 200 --policy $M/pol1_s1 --seed 2 --out $M/pol10k_r1.npz --no-progress
 [ -e $M/merged2.npz ] || $ZSL merge $M/merged.npz $M/pol10k_r1.npz --out $M/merged2.npz

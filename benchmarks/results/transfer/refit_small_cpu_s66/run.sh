@@ -9,9 +9,7 @@
 # random data".
 #   bash run.sh   (about 60 to 75 min on 2 CPU cores: an epoch is 25,600 windows whatever the data size, about 4.6 min here)
 set -e
-D=$(cd "$(dirname "$0")" && pwd); B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python
-ZSL=/work/venv/bin/zsl; M=/tmp/mbs; mkdir -p $M
-C="--robot halfcheetah --eval-seed 0 --fit-epochs 6 --seed 7 --members 3 --option penalty --dataset-starts 1.0 --ppo episode_length=20"
+. "$(dirname "$0")/common.sh"
 cd /tmp
 [ -e $M/r21k.npz ] || $ZSL collect --robot halfcheetah --steps 21000 --envs 21 --seed 0 --out $M/r21k.npz --no-progress
 mkdir -p $D/round0 $D/round1

@@ -43,7 +43,10 @@ evaluation). ``wall_to_n_s`` is the measured wall clock of the whole
 
 Each PPO training step collects ``--rounds`` unrolls from every env
 (``batch_size * num_minibatches = rounds * num_envs``); the rest is
-``ppo_config(robot)``. ``--pipeline`` instead times the whole model-based
+``ppo_config(robot)``, changed alike for every env by ``--ppo KEY=VALUE``
+(the issue's own probe: ``--rounds 16 --ppo num_minibatches=32 --ppo
+unroll_length=5`` at 4,096 envs is its batch of 2,048 x 32 minibatches,
+unroll 5). ``--pipeline`` instead times the whole model-based
 pipeline (collect + fit + PPO in the model, as ``data_efficiency.py``) and
 real-env PPO with the same PPO settings, stopped at the first evaluation
 whose MJX return reaches the model-trained policy's (after step 0); both
@@ -64,6 +67,9 @@ trained ``--model`` brings its own frame).
       --envs model,model_nonet,zero   # where the model env's cost goes
   python benchmarks/ppo_speed.py --robot hopper --num-envs 16384 --steps 100000000 \
       --envs model,model_gemm,zero   # the GRU's input projection
+  python benchmarks/ppo_speed.py --robot hopper --num-envs 4096 --steps 100000000 \
+      --envs model,zero --rounds 16 --ppo num_minibatches=32 \
+      --ppo unroll_length=5   # the issue's PPO settings
   python benchmarks/ppo_speed.py --robot hopper --pipeline --tuples 100000
   python benchmarks/ppo_speed.py --robot halfcheetah --pipeline --members 5 \
       --disagreement-penalty 10 --dataset-starts 1.0 --ppo episode_length=20 \
@@ -320,6 +326,7 @@ def speed_config(robot: str, num_envs: int, args, steps: int | None = None):
   from zsl_jax.policy import config as cfg
   base = cfg.tiny(seed=args.seed) if args.tiny else cfg.ppo_config(
       robot, seed=args.seed)
+  base = base.replace(**cfg.parse_overrides(list(args.variant.ppo_overrides)))
   rounds = args.rounds
   if (rounds * num_envs) % base.num_minibatches:
     raise ValueError(f'rounds * num_envs ({rounds} * {num_envs}) must be a '
@@ -487,8 +494,19 @@ def parse(argv=None) -> argparse.Namespace:
   args.velocity_frame = de.frame_of(p, args)
   args.variant = de.variant_of(p, args)
   if not args.pipeline:
-    if args.variant != de.Variant() or args.fit_epochs:
-      p.error('--fit-epochs and the variant flags are for --pipeline')
+    v = args.variant
+    if v.members != 1 or v.env_options or args.fit_epochs:
+      p.error('--fit-epochs, --members and the model env options are for '
+              '--pipeline')
+    # Here --ppo changes every env's PPO alike (e.g. the issue's own
+    # settings); the fields this mode sets itself have their own flags.
+    taken = {'num_envs': '--num-envs', 'batch_size': '--rounds',
+             'num_timesteps': '--steps', 'num_evals': '--num-evals',
+             'num_eval_envs': '--num-eval-envs', 'seed': '--seed'}
+    from zsl_jax.policy import config as cfg
+    for key in cfg.parse_overrides(list(v.ppo_overrides)):
+      if key in taken:
+        p.error(f'--ppo {key}: set by {taken[key]} here')
     check_env_names(p, args.envs, ENV_NAMES)
     check_runnable(p, args.envs)
   if args.tiny:

@@ -57,6 +57,9 @@ def test_ppo_speed_tiny(mods, tmp_path):
                                    '--out', str(out)])
   assert json.loads(out.read_text()) == json.loads(json.dumps(result))
   assert result['device'] == 'cpu' and result['backend'] == 'cpu'
+  # The XLA flags it ran under go beside the figures (a run without XLA's
+  # command buffers is half as fast on a GPU: RESULTS, session 68).
+  assert result['xla_flags'] == os.environ.get('XLA_FLAGS', '')
   (row,) = result['rows']
   assert row['num_envs'] == 8 and 'stand-in' in row['model_desc']
   for name in ('real', 'model', 'model_nonet', 'zero'):
@@ -352,6 +355,18 @@ def test_data_efficiency_variant_flags(mods):
       de.parse(bad)
   with pytest.raises(SystemExit):  # a variant is for the pipeline only
     mods['ppo_speed'].parse(['--tiny', '--members', '2'])
+  # ... but --ppo changes every env's PPO in the speed mode (the issue's own
+  # settings), except what that mode sets from its own flags.
+  ps = mods['ppo_speed']
+  args = ps.parse(['--robot', 'hopper', '--rounds', '16', '--ppo',
+                   'num_minibatches=32', '--ppo', 'unroll_length=5'])
+  c = ps.speed_config('hopper', 4096, args)
+  assert (c.num_envs, c.batch_size, c.num_minibatches, c.unroll_length,
+          c.num_updates_per_batch) == (4096, 2048, 32, 5, 4)
+  assert ps.speed_config('hopper', 4096, ps.parse([])).batch_size == 512
+  for taken in ('num_envs=8', 'batch_size=64', 'num_timesteps=10'):
+    with pytest.raises(SystemExit):
+      ps.parse(['--ppo', taken])
   assert mods['ppo_speed'].parse(['--tiny', '--pipeline', '--members', '2']
                                  ).variant.label == 'k2'
 

@@ -373,11 +373,15 @@ def where_run() -> dict[str, str]:
   ``'NVIDIA H100 80GB HBM3'`` or ``'cpu'``), ``backend`` (``'gpu'``,
   ``'cpu'``) and ``xla_deterministic`` (whether XLA_FLAGS asks for
   deterministic GPU kernels: only then does a GPU run repeat; see
-  ``zsl_jax.determinism``). Every benchmark records it beside its figures."""
+  ``zsl_jax.determinism``) and ``xla_flags`` (the XLA_FLAGS the process
+  ran under, '' when unset: a timing under other flags, e.g. without XLA's
+  command buffers, is another figure). Every benchmark records it beside
+  its figures."""
   from zsl_jax import determinism
   return {'device': str(jax.devices()[0].device_kind),
           'backend': jax.default_backend(),
-          'xla_deterministic': determinism.enabled()}
+          'xla_deterministic': determinism.enabled(),
+          'xla_flags': os.environ.get('XLA_FLAGS', '')}
 
 
 def make_collect_fn(env, num_envs: int, block: int, reset_every: int,

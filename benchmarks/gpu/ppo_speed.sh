@@ -10,16 +10,19 @@
 # the model env without its network, to split its cost;
 # ENVS=model,model_gemm,zero: the action's projection elementwise (the
 # default) against a GEMM; ENVS=model,model_pallas,zero: the GRU step as one
-# Pallas kernel).
+# Pallas kernel). EXTRA: more ppo_speed.py flags for every robot, TAG a name
+# for them in the files' names (the issue's own PPO settings at 4,096 envs:
+# EXTRA="--rounds 16 --ppo num_minibatches=32 --ppo unroll_length=5" TAG=issue).
 source "$(dirname "$0")/common.sh"
 ROBOTS=${ROBOTS:-hopper ant humanoid}
 NUM_ENVS=${NUM_ENVS:-4096}
 STEPS=${STEPS:-6000000}
 X=(--num-envs $NUM_ENVS --steps $STEPS ${REAL_STEPS:+--real-steps $REAL_STEPS} ${ENVS:+--envs $ENVS}); [ "${TINY:-0}" = 1 ] && X=(--tiny ${ENVS:+--envs $ENVS})
+X+=(${EXTRA:-})
 # Files named by robot and envs: a second configuration on a warm machine
 # (whose $O persists) must not overwrite the first (session 22's hopper).
 for r in $ROBOTS; do
-  f=$O/ppo_speed_${r}_${NUM_ENVS//,/-}${ENVS:+_${ENVS//,/-}}
+  f=$O/ppo_speed_${r}_${NUM_ENVS//,/-}${ENVS:+_${ENVS//,/-}}${TAG:+_$TAG}
   timeout $(left) python3 $R/benchmarks/ppo_speed.py --robot $r "${X[@]}" \
     --out $f.json > $f.log 2>&1
   echo "[$r] rc $? at $(elapsed) s"
@@ -30,17 +33,19 @@ import glob, json, os, sys
 # zero-cost ceiling (and to MJX) of the same process.
 sys.path.insert(0, os.path.join(sys.argv[2], 'benchmarks'))
 from ppo_speed import ENV_NAMES as ENVS
-print('| robot | envs | env | steps/s | / zero | / real | compile s |')
-print('|---|---:|---|---:|---:|---:|---:|')
+print('| robot | envs | PPO (batch x minibatches, unroll) | env | steps/s | / zero | / real | compile s |')
+print('|---|---:|---|---|---:|---:|---:|---:|')
 for f in sorted(glob.glob(os.path.join(sys.argv[1], 'ppo_speed_*.json'))):
   res = json.load(open(f))
   for row in res.get('rows', []):
+    c = row['ppo_config']
+    ppo = f"{c['batch_size']} x {c['num_minibatches']}, {c['unroll_length']}"
     for e in ENVS:
       if e not in row:
         continue
       ratio = lambda b: (f"{row[e]['sps_train'] / row[b]['sps_train']:.3f}"
                          if b in row and b != e else '')
-      print(f"| {res['robot']} | {row['num_envs']:,} | {e} | "
+      print(f"| {res['robot']} | {row['num_envs']:,} | {ppo} | {e} | "
             f"{row[e]['sps_train']:,.0f} | {ratio('zero')} | {ratio('real')} | "
             f"{row[e]['compile_s']:.0f} |")
 PY

@@ -214,6 +214,14 @@ def test_evaluation_measures_in_the_policy_s_velocity_frame():
     # The MJX env reads the frame off the policy's sensor names.
     assert env.spec == spec and env.spec.forward == forward
     assert state0.obs.shape == (2, spec.size)
+  # The public helper: the same env, and a clear refusal of another robot's
+  # env or of a frame the policy does not read.
+  from zsl_jax.policy import env_for_policy
+  assert env_for_policy(policy, ROBOT, 'walk').spec == spec
+  with pytest.raises(ValueError, match='not .humanoid'):
+    env_for_policy(policy, 'humanoid', 'walk')
+  with pytest.raises(ValueError, match='sensor layout'):
+    env_for_policy(policy, ROBOT, 'walk', velocity_frame='heading')
 
 
 def test_fall_margin_narrows_the_fall_rule_in_the_model_only(model):

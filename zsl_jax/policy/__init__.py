@@ -10,6 +10,7 @@
   per_step = forecast(artifact, 'ant', 'walk', ensemble,
                       model_env_options={'member': 'step'})  # model only
   policy = load_policy('runs/ant/policy_walk/policy')  # obs, rng -> action
+  real = env_for_policy(policy, 'ant', 'walk')  # the MJX env it runs in
 """
 
 from zsl_jax.policy.config import PPOConfig, ppo_config, small, tiny
@@ -17,11 +18,12 @@ from zsl_jax.policy.evaluate import (evaluate, forecast, forecasts,
                                      json_summary)
 from zsl_jax.policy.model_env import ModelEnv, initial_states
 from zsl_jax.policy.train import (Policy, PolicyArtifact, as_policy,
-                                  enable_compilation_cache, load_policy,
-                                  train_policy)
+                                  enable_compilation_cache, env_for_policy,
+                                  load_policy, train_policy)
 
 __all__ = ['ModelEnv', 'PPOConfig', 'Policy', 'PolicyArtifact', 'as_policy',
-           'enable_compilation_cache', 'evaluate', 'forecast', 'forecasts',
+           'enable_compilation_cache', 'env_for_policy', 'evaluate',
+           'forecast', 'forecasts',
            'initial_states',
            'json_summary', 'load_policy', 'ppo_config', 'small', 'tiny',
            'train_policy']

@@ -192,8 +192,9 @@ def as_policy(policy, deterministic: bool = True) -> Policy:
   return policy
 
 
-def env_for_policy(policy: Policy, robot: str, task: str, remedy: str,
-                   **env_kwargs):
+def env_for_policy(policy: Policy, robot: str, task: str,
+                   remedy: str = 'use a policy trained on this robot\'s '
+                   'sensor layout', **env_kwargs):
   """The MJX env of ``robot`` and ``task`` for ``policy`` to run in.
 
   In the velocity frame the policy's sensor names say (unless

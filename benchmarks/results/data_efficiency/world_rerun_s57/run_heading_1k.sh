@@ -1,5 +1,5 @@
-PY=/work/venv/bin/python
-B=/work/main/benchmarks/data_efficiency.py
+PY=${PY:-python}
+B=$(cd "$(dirname "$0")/../../.." && pwd)/data_efficiency.py
 cd /tmp
 for pair in "0 1" "2"; do
   for s in $pair; do

@@ -1,5 +1,5 @@
-PY=/work/venv/bin/python
-B=/work/wt/benchmarks/data_efficiency.py
+PY=${PY:-python}
+B=$(cd "$(dirname "$0")/../../.." && pwd)/data_efficiency.py
 while [ ! -e /tmp/deh/done ]; do sleep 5; done
 for pair in "0 1" "2"; do
   for s in $pair; do

@@ -1,4 +1,4 @@
-S=/work/main/benchmarks/sensor_screen.py; PY=/work/venv/bin/python; W=/tmp/ss56/w
+S=$(cd "$(dirname "$0")/../../.." && pwd)/sensor_screen.py; PY=${PY:-python}; W=/tmp/ss56/w
 cd /tmp
 # data first (one collection per frame), then two fits at a time
 $PY $S --variant paper --seq-len 25 --velocity-frame heading --work-dir $W > /tmp/ss56/h_paper.log 2>&1 &

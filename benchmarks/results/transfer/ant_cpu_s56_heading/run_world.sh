@@ -1,7 +1,7 @@
 set -x
 C="--robot ant --work-dir /tmp/anth/w --option single --fit-seq-len 25 --fit-epochs 32"
-B=/work/main/benchmarks/transfer.py
-PY=/work/venv/bin/python
+B=$(cd "$(dirname "$0")/../../.." && pwd)/transfer.py
+PY=${PY:-python}
 $PY $B $C --prepare --seed 1 > prepw.log 2>&1
 for pair in "1 11" "12 13" "14"; do
   for p in $pair; do

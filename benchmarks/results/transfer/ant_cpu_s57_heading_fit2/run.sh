@@ -1,4 +1,4 @@
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python
+B=$(cd "$(dirname "$0")/../../.." && pwd)/transfer.py; PY=${PY:-python}
 C="--robot ant --work-dir /tmp/anth2/w --fit-seq-len 25 --fit-epochs 32 --velocity-frame heading --seed 2 --out-dir /tmp/anth2/res"
 S="$C --option single"
 M="$C --members 3 --option penalty --dataset-starts 1.0 --ppo episode_length=20"

@@ -4,7 +4,7 @@
 #   rpen1 --reward-penalty 1 / rpen3 --reward-penalty 3 (an earlier copy of
 #   this script with the flag built in), margin03 --fall-margin 0.3,0,
 #   fallhead --fall-head (l2 1e-4, the default then), fallhead2 --fall-head
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python; lab=$1; shift
+B=$(cd "$(dirname "$0")/../../.." && pwd)/transfer.py; PY=${PY:-python}; lab=$1; shift
 cd /tmp
 for fit in 1 2; do
   W=/tmp/anth/w; [ $fit = 2 ] && W=/tmp/anth2/w

@@ -1,7 +1,7 @@
 # Issue 7: an option on all three of ant's heading-frame K = 3 CPU fits
 # (seeds 1 to 3), on top of the MOPO-style setting and the fall cost of 35.
 # Usage: bash run3fits.sh LABEL FLAGS...
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python; lab=$1; shift
+B=$(cd "$(dirname "$0")/../../.." && pwd)/transfer.py; PY=${PY:-python}; lab=$1; shift
 cd /tmp
 run_fit() {
   local fit=$1 W=/tmp/anth/w; shift

@@ -1,6 +1,6 @@
 # Issue 7: a third CPU fit (seed 3) of session 57's ant heading-frame protocol,
 # the MOPO-style setting with the fall cost, with and without the fall head.
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python
+B=$(cd "$(dirname "$0")/../../.." && pwd)/transfer.py; PY=${PY:-python}
 C="--robot ant --work-dir /tmp/anth3/w --fit-seq-len 25 --fit-epochs 32 --velocity-frame heading --seed 3 --members 3 --option penalty --dataset-starts 1.0 --ppo episode_length=20 --fall-penalty 35 --out-dir /tmp/anth3/res"
 cd /tmp
 mkdir -p /tmp/anth3/w/data && cp -n /tmp/anth/w/data/ant_heading.npz /tmp/anth3/w/data/  # fits 1 and 2 data (the same seed-0 collect)

@@ -1,6 +1,6 @@
 # Issue 7: a fourth CPU fit (seed 4) of session 57's ant heading-frame protocol,
 # the MOPO-style setting with the fall cost, with and without the fall head.
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python
+B=$(cd "$(dirname "$0")/../../.." && pwd)/transfer.py; PY=${PY:-python}
 C="--robot ant --work-dir /tmp/anth4/w --fit-seq-len 25 --fit-epochs 32 --velocity-frame heading --seed 4 --members 3 --option penalty --dataset-starts 1.0 --ppo episode_length=20 --fall-penalty 35 --out-dir /tmp/anth4/res"
 cd /tmp
 mkdir -p /tmp/anth4/w/data && cp -n /tmp/anth/w/data/ant_heading.npz /tmp/anth4/w/data/  # fits 1 and 2 data (the same seed-0 collect)

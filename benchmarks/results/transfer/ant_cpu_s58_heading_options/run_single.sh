@@ -1,7 +1,7 @@
 # Issue 7: the fall head on the single heading-frame models of fits 1 and 2
 # (the paper's method: MJX resets, 200-step model episodes, where a fall
 # ends a training episode too). Pairs: the same fits' single-model runs.
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python
+B=$(cd "$(dirname "$0")/../../.." && pwd)/transfer.py; PY=${PY:-python}
 cd /tmp
 for fit in 1 2; do
   W=/tmp/anth/w; [ $fit = 2 ] && W=/tmp/anth2/w

@@ -3,7 +3,7 @@
 # whose actions are correlated in time in half the envs (--action-correlation
 # 0,0.9): does a model that has seen sustained pushes forecast the walk better?
 # Session 59 ran `S=1 bash run.sh` and `S=2 bash run.sh` (fit 1's head with the fixed l2 of 1e-2 then, fit 2's chosen by the new default).
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python; S=${S:-1}; D=/tmp/antc$S
+B=$(cd "$(dirname "$0")/../../.." && pwd)/transfer.py; PY=${PY:-python}; S=${S:-1}; D=/tmp/antc$S
 C="--robot ant --work-dir $D/w --fit-seq-len 25 --fit-epochs 32 --velocity-frame heading --action-correlation 0,0.9 --seed $S --members 3 --option penalty --dataset-starts 1.0 --ppo episode_length=20 --fall-penalty 35 --out-dir $D/res"
 cd /tmp
 $PY $B $C --label mopo_fall35_n25_heading > $D/base_p$S.log 2>&1   # collects, fits the K = 3 ensemble

@@ -12,7 +12,7 @@
 # collected with mjx_version_collect.py (data seed 0; sha256 aba99b22...,
 # ../ant_cpu_s61_gpudata/), so the GPU's data on the CPU's fit and PPO;
 # then `S=6 DATA=... bash run.sh` (S: the fit seed, 5 unless given).
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python; S=${S:-5}; DS=${DS:-0}
+B=$(cd "$(dirname "$0")/../../.." && pwd)/transfer.py; PY=${PY:-python}; S=${S:-5}; DS=${DS:-0}
 if [ -n "${DATA:-}" ]; then D=/tmp/antg$([ $S = 5 ] || echo _s$S); T=_gpudata; DF="--data $DATA"
 elif [ $DS = 0 ]; then D=/tmp/anth$S; T=; DF=; else D=/tmp/antd/d$DS; T=_data$DS; DF=; fi
 mkdir -p $D

@@ -4,7 +4,7 @@
 # 7, eval seed 0), with the ensemble's other rollouts' forecasts recorded.
 # Session 59 ran `bash run.sh` (results here) and its white-noise pair
 # `D=/tmp/hcw7 CORR= bash run.sh` (results in white/).
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python; D=${D:-/tmp/hcc7}
+B=$(cd "$(dirname "$0")/../../.." && pwd)/transfer.py; PY=${PY:-python}; D=${D:-/tmp/hcc7}
 CORR=${CORR---action-correlation 0,0.9}
 C="--robot halfcheetah --work-dir $D/w --eval-seed 0 --fit-epochs ${EPOCHS:-8} --seed 7 --members 3 $CORR --forecasts episode,step --out-dir $D/res"
 mkdir -p $D; cd /tmp

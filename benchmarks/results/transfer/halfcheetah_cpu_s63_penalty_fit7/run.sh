@@ -8,7 +8,7 @@
 #   W=/tmp/hcc7/w CORR="--action-correlation 0,0.9" SUB=correlated bash run.sh 20 "1 11 12"
 #   W=/tmp/hcc7/w CORR="--action-correlation 0,0.9" SUB=correlated bash run.sh 15 "1 11 12 13 14"   # session 64
 #   python table.py > table.md
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python
+B=$(cd "$(dirname "$0")/../../.." && pwd)/transfer.py; PY=${PY:-python}
 # OUT_DIR writes elsewhere (replay_cpu_s64 does), and FORECASTS="" records no
 # forecasts beyond the members' mean.
 H=${OUT_DIR:-$(cd "$(dirname "$0")" && pwd)}/${SUB:-}; mkdir -p $H

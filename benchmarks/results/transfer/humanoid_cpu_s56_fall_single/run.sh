@@ -1,4 +1,4 @@
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python
+B=$(cd "$(dirname "$0")/../../.." && pwd)/transfer.py; PY=${PY:-python}
 W="--robot humanoid --work-dir /tmp/hum56/work --fit-epochs 6 --seed 1 --option single"
 cd /tmp
 $PY $B $W --prepare > /tmp/hum56/prep.log 2>&1

@@ -1,4 +1,4 @@
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python
+B=$(cd "$(dirname "$0")/../../.." && pwd)/transfer.py; PY=${PY:-python}
 W="--robot humanoid --work-dir /tmp/hum56/work --fit-epochs 6 --seed 1 --members 3 --option penalty --dataset-starts 1.0 --ppo episode_length=20"
 cd /tmp
 sleep 45   # the data is collected by run.sh

@@ -11,7 +11,7 @@
 #        of 35 (/tmp/anth5/w; the mean's runs in ../reanchor_cpu_s62/ant_d0/).
 #   bash run.sh hc episode "1 11 12 13 14 15 16 17"; bash run.sh hc step "1 11 12 13 14"
 #   bash run.sh hc mean "15 16 17"; bash run.sh hcc episode "1 11 12"; bash run.sh ant episode "5 11 12"
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python
+B=$(cd "$(dirname "$0")/../../.." && pwd)/transfer.py; PY=${PY:-python}
 H=$(cd "$(dirname "$0")" && pwd)
 M="--option penalty --member $2 --dataset-starts 1.0 --ppo episode_length=20 --forecasts mean,episode,step"
 case $1 in

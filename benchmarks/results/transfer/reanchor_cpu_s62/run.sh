@@ -7,7 +7,7 @@
 # on 20-step model episodes. 10 and 50 show the trend.
 #   bash run.sh hc   # halfcheetah K = 3 fit 7, white and correlated data (session 59)
 #   bash run.sh ant  # ant heading-frame K = 3 fit 5, data seed 0 (session 60), base and head
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python
+B=$(cd "$(dirname "$0")/../../.." && pwd)/transfer.py; PY=${PY:-python}
 H=$(cd "$(dirname "$0")" && pwd); R="--forecast-reanchor 10,20,50"
 cd /tmp
 case $1 in

@@ -3,7 +3,7 @@
 # from MJX resets, against the same without it, on the CPU fits of run.sh.
 # The forecast of a reanchor-trained policy is chained the same way.
 #   bash train.sh hc ; bash train.sh ant
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python
+B=$(cd "$(dirname "$0")/../../.." && pwd)/transfer.py; PY=${PY:-python}
 H=$(cd "$(dirname "$0")" && pwd); R="--forecast-reanchor 20"
 cd /tmp
 case $1 in

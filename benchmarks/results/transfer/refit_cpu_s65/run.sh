@@ -10,8 +10,10 @@
 # of their models.
 #   bash run.sh; python cross.py > cross.md
 set -e
-D=$(cd "$(dirname "$0")" && pwd); B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python
-ZSL=/work/venv/bin/zsl; M=/tmp/mb; mkdir -p $M
+# The transfer script beside this checkout; PY and ZSL: the environment's, or
+# the ones on PATH.
+D=$(cd "$(dirname "$0")" && pwd); B=$(cd "$D/../../.." && pwd)/transfer.py
+PY=${PY:-python}; ZSL=${ZSL:-zsl}; M=${M:-/tmp/mb}; mkdir -p $M
 C="--robot halfcheetah --eval-seed 0 --fit-epochs 8 --seed 7 --members 3 --option penalty --penalty 15 --dataset-starts 1.0 --ppo episode_length=20"
 mkdir -p $D/random $D/refit; cd /tmp
 for p in 1 11 12; do   # the random-data fit's runs again (the CPU repeats them to the bit), keeping the policies

@@ -2,7 +2,7 @@
 # 55's CPU protocol: K = 3 fit seed 1, 6 epochs, the MOPO-style setting with
 # the fall cost of 35, PPO seeds 1, 11 and 12, with and without the head.
 # Session 62 ran `bash run.sh` alone on the 2-core CPU, then `bash run2.sh`.
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python
+B=$(cd "$(dirname "$0")/../../.." && pwd)/transfer.py; PY=${PY:-python}
 H=$(cd "$(dirname "$0")" && pwd); D=/tmp/w2d62; mkdir -p $D
 C="--robot walker2d --work-dir $D/w --fit-epochs 6 --seed 1 --members 3 --option penalty --dataset-starts 1.0 --ppo episode_length=20 --fall-penalty 35 --out-dir $H/res"
 cd /tmp

@@ -1,6 +1,6 @@
 # Session 62, after run.sh: PPO seed 13 with and without the head, side by
 # side (this host's data differ from session 55's, so this is a new fit).
-B=/work/main/benchmarks/transfer.py; PY=/work/venv/bin/python
+B=$(cd "$(dirname "$0")/../../.." && pwd)/transfer.py; PY=${PY:-python}
 H=$(cd "$(dirname "$0")" && pwd); D=/tmp/w2d62
 C="--robot walker2d --work-dir $D/w --fit-epochs 6 --seed 1 --members 3 --option penalty --dataset-starts 1.0 --ppo episode_length=20 --fall-penalty 35 --out-dir $H/res"
 cd /tmp

@@ -490,6 +490,11 @@ def parse(argv=None) -> argparse.Namespace:
   from zsl_jax.data_cli import add_velocity_frame_arg
   add_velocity_frame_arg(p)
   de.add_variant_args(p)  # the model pipeline's ensemble and options
+  for a in p._actions:  # pylint: disable=protected-access
+    if a.dest == 'ppo':  # this script's --ppo reaches further
+      a.help = ('override a PPOConfig field (e.g. num_minibatches=32); '
+                'repeatable. --pipeline: of the PPO in the model; otherwise '
+                'of every env\'s PPO alike')
   args = p.parse_args(argv)
   args.velocity_frame = de.frame_of(p, args)
   args.variant = de.variant_of(p, args)

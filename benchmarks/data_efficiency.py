@@ -492,16 +492,18 @@ def out_path(out_dir: str, kind: str, robot: str, task: str, seed: int,
   return os.path.join(out_dir, name)
 
 
-def add_variant_args(p: argparse.ArgumentParser) -> None:
-  """The flags of a model-trained run's :class:`Variant`."""
+def add_variant_args(p: argparse.ArgumentParser, ppo_help: str = (
+    'override a PPOConfig field of the PPO in the model (e.g. '
+    'episode_length=20); repeatable')) -> None:
+  """The flags of a model-trained run's :class:`Variant` (``ppo_help``:
+  ``--ppo``'s help, for a script whose ``--ppo`` reaches further)."""
   from zsl_jax.policy.cli import add_model_env_args
   g = p.add_argument_group('variants of the model-trained run (issue 7)')
   g.add_argument('--members', type=int, default=1,
                  help='fit K self-models together (an ensemble); the '
                  'options that read their disagreement need K >= 2')
   g.add_argument('--ppo', action='append', default=[], metavar='KEY=VALUE',
-                 help='override a PPOConfig field of the PPO in the model '
-                 '(e.g. episode_length=20); repeatable')
+                 help=ppo_help)
   g.add_argument('--label', default=None,
                  help='the variant\'s name in its file name and the table '
                  '(default: built from the options set)')

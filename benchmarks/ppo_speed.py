@@ -326,7 +326,7 @@ def speed_config(robot: str, num_envs: int, args, steps: int | None = None):
   from zsl_jax.policy import config as cfg
   base = cfg.tiny(seed=args.seed) if args.tiny else cfg.ppo_config(
       robot, seed=args.seed)
-  base = base.replace(**cfg.parse_overrides(list(args.variant.ppo_overrides)))
+  base = base.replace(**args.ppo_overrides)
   rounds = args.rounds
   if (rounds * num_envs) % base.num_minibatches:
     raise ValueError(f'rounds * num_envs ({rounds} * {num_envs}) must be a '
@@ -489,15 +489,16 @@ def parse(argv=None) -> argparse.Namespace:
   # The real env's frame, the data's and so the model's.
   from zsl_jax.data_cli import add_velocity_frame_arg
   add_velocity_frame_arg(p)
-  de.add_variant_args(p)  # the model pipeline's ensemble and options
-  for a in p._actions:  # pylint: disable=protected-access
-    if a.dest == 'ppo':  # this script's --ppo reaches further
-      a.help = ('override a PPOConfig field (e.g. num_minibatches=32); '
-                'repeatable. --pipeline: of the PPO in the model; otherwise '
-                'of every env\'s PPO alike')
+  # The model pipeline's ensemble and options; --ppo reaches further here.
+  de.add_variant_args(p, ppo_help=(
+      'override a PPOConfig field (e.g. num_minibatches=32); repeatable. '
+      '--pipeline: of the PPO in the model; otherwise of every env\'s PPO '
+      'alike'))
   args = p.parse_args(argv)
   args.velocity_frame = de.frame_of(p, args)
-  args.variant = de.variant_of(p, args)
+  args.variant = de.variant_of(p, args)  # refuses a bad --ppo
+  from zsl_jax.policy import config as cfg
+  args.ppo_overrides = cfg.parse_overrides(args.ppo)
   if not args.pipeline:
     v = args.variant
     if v.members != 1 or v.env_options or args.fit_epochs:
@@ -508,8 +509,7 @@ def parse(argv=None) -> argparse.Namespace:
     taken = {'num_envs': '--num-envs', 'batch_size': '--rounds',
              'num_timesteps': '--steps', 'num_evals': '--num-evals',
              'num_eval_envs': '--num-eval-envs', 'seed': '--seed'}
-    from zsl_jax.policy import config as cfg
-    for key in cfg.parse_overrides(list(v.ppo_overrides)):
+    for key in args.ppo_overrides:
       if key in taken:
         p.error(f'--ppo {key}: set by {taken[key]} here')
     check_env_names(p, args.envs, ENV_NAMES)

@@ -5,7 +5,8 @@ disagreement along the forecast, the penalty and the fit's best validation.
 
     python benchmarks/results/transfer/refit_small_cpu_s66/table.py > table.md
 
-Rows are fit seed 7's unless they say fit 8.
+Rows are fit seed 7's unless they say fit N (refit_seed.sh N's folders
+seedN_round1 and seedN_control, in seed order).
 """
 import glob
 import json
@@ -16,11 +17,15 @@ RUNS = (('round0', 'r21k_', '0', '21,000 random'),
         ('round1', 'refit_penalty15', '1, raw', '+ 10,000 of round 0 seed 1\'s'),
         ('round1', 'refit_scaled', '1, scaled', '+ 10,000 of round 0 seed 1\'s'),
         ('round2', 'refit2', '2', '+ 10,000 more of round 1 seed 1\'s'),
-        ('control', 'rand31k', 'control', '+ 10,000 more random'),
-        # seed8.sh: the same two refits with fit seed 8 (session 68)
-        ('seed8_round1', 'refit_penalty15', '1, raw, fit 8',
-         '+ 10,000 of round 0 seed 1\'s'),
-        ('seed8_control', 'rand31k', 'control, fit 8', '+ 10,000 more random'))
+        ('control', 'rand31k', 'control', '+ 10,000 more random'))
+# refit_seed.sh N: the same two refits with fit seed N (8 in session 68)
+SEEDS = sorted(int(os.path.basename(d)[4:-len('_round1')]) for d in
+               glob.glob(os.path.join(HERE, 'seed*_round1')))
+for s in SEEDS:
+  RUNS += ((f'seed{s}_round1', 'refit_penalty15', f'1, raw, fit {s}',
+            '+ 10,000 of round 0 seed 1\'s'),
+           (f'seed{s}_control', 'rand31k', f'control, fit {s}',
+            '+ 10,000 more random'))
 
 print('| round, penalty | data | PPO seed | penalty | MJX distance (m) '
       '| MJX return | forecast | gap | replay vel_x / MJX '

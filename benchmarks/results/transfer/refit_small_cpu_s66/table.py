@@ -6,7 +6,10 @@ disagreement along the forecast, the penalty and the fit's best validation.
     python benchmarks/results/transfer/refit_small_cpu_s66/table.py > table.md
 
 Rows are fit seed 7's unless they say fit N (refit_seed.sh N's folders
-seedN_round1 and seedN_control, in seed order).
+seedN_round1 and seedN_control, in seed order); drop.sh's rows (drop/NAME)
+name the fit and the member dropped, or "last" (every member at its last
+epoch; its best validation column is empty: the fit's own best is not that
+model's).
 """
 import glob
 import json
@@ -27,9 +30,17 @@ for s in SEEDS:
            (f'seed{s}_control', 'rand31k', f'control, fit {s}',
             '+ 10,000 more random'))
 
+# drop.sh (session 69): fits 8 and 10 (and round 0) less one member, or
+# with every member at its last epoch
+for d in sorted(glob.glob(os.path.join(HERE, 'drop', '*'))):
+  n = os.path.basename(d)
+  what = ('21,000 random' if n.startswith('r0') else
+          '+ 10,000 of round 0 seed 1\'s')
+  RUNS += ((f'drop/{n}', n, n.replace('_', ', '), what),)
+
 print('| round, penalty | data | PPO seed | penalty | MJX distance (m) '
       '| MJX return | forecast | gap | replay vel_x / MJX '
-      '| replay MSE at 10 | disagreement | fit best val (members) |')
+      '| replay MSE at 10 | disagreement | fit best val (members, best epochs) |')
 print('|---|---|---:|---:|---:|---:|---:|---:|---:|---:|---:|---|')
 for sub, label, name, what in RUNS:
   files = glob.glob(os.path.join(HERE, sub, f'transfer_*_{label}*.json'))
@@ -37,7 +48,8 @@ for sub, label, name, what in RUNS:
     d = json.load(open(f))
     rep = d['eval']['replay']
     v = rep['forward_velocity']
-    best = ', '.join(f'{b:.3f}' for b in d['fit']['best_val'])
+    best = ', '.join(f'{b:.3f}' for b in d['fit'].get('best_val') or [])
+    best += f" (epochs {', '.join(str(e) for e in d['fit']['best_epoch'])})"
     pen = d['model_env_options']['disagreement_penalty']
     print(f"| {name} | {what} | {d['ppo_seed']} | {pen:.1f} "
           f"| {d['distance']:.2f} | {d['mjx_return']:.1f} "

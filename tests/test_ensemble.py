@@ -1103,3 +1103,18 @@ def test_transfer_summary_folders_and_settings(tmp_path):
   bench.main(['--summary', *folders, '--relabel', 'penalty10=penalty',
               '--pool-over', 'max_epochs', '--out', str(out)])
   assert '| 16.7 ± 28.9 % | 0.0 % (2/3) |' in out.read_text()
+
+
+def test_members_warn_of_a_member_kept_at_its_first_epoch():
+  # Session 69: a member whose monitor never beat epoch 0 keeps epoch 0's
+  # weights; penalised PPO in such an ensemble stood still. The fit warns.
+  from zsl_jax.selfmodel.training import Members
+  msg = Members(3).first_epoch({'best_epoch': [0, 5, 4]}, 6)
+  assert msg is not None and 'members [0]' in msg and 'over 6' in msg
+  assert 'members [0, 2]' in Members(3).first_epoch(
+      {'best_epoch': [0, 5, 0]}, 6)
+  assert Members(3).first_epoch({'best_epoch': [3, 5, 4]}, 6) is None
+  # one epoch run: every member's best is its only epoch, nothing to say
+  assert Members(3).first_epoch({'best_epoch': [0, 0, 0]}, 1) is None
+  # a single model has no disagreement to inflate
+  assert Members(None).first_epoch({'best_epoch': 0}, 6) is None

@@ -613,6 +613,26 @@ class Members:
     return (f'plateau: no validation improvement in {patience} epochs for '
             f'any member (best epochs {early["best_epoch"]})')
 
+  def first_epoch(self, early: dict[str, Any], epochs_run: int) -> str | None:
+    """A warning when an ensemble member kept its first epoch's weights.
+
+    Its monitor never improved on epoch 0 while the fit ran on, so it is
+    far less trained than the others (its total loss usually kept
+    falling). Session 69 (benchmarks/RESULTS.md): on halfcheetah every
+    penalised ensemble with such a member taught PPO to stand still, and
+    the same fits without it walked.
+    """
+    if self.k is None or epochs_run < 2:
+      return None
+    stuck = [i for i, b in enumerate(early['best_epoch']) if b == 0]
+    if not stuck:
+      return None
+    return (f'ensemble members {stuck} kept their first epoch (best epochs '
+            f'{early["best_epoch"]} over {epochs_run}): their validation '
+            'monitor never improved after epoch 0, so they are barely '
+            'trained and inflate the disagreement; refit with another seed, '
+            'drop them or pick the epoch on another monitor')
+
   def postfix(self, metrics: dict[str, Any], early: dict[str, Any]
               ) -> dict[str, Any]:
     out = {'loss': f'{np.mean(metrics["train_loss"]):.4f}',
@@ -737,6 +757,9 @@ def run_fit_loop(members: Members, train, val, fit_config: FitConfig,
     kind = 'self-model fit' if members.k is None else \
         'self-model ensemble fit'
     warnings.warn(f'{kind} {stop_reason}', RuntimeWarning)
+  stuck = members.first_epoch(early, epoch)
+  if stuck:
+    warnings.warn(stuck, RuntimeWarning)
   return best_params, dict(
       history, best_epoch=early['best_epoch'], best_val=early['best_val'],
       monitor=fit_config.monitor, stop_reason=stop_reason,

@@ -188,7 +188,7 @@ def test_disagreement_definition():
 
 
 def test_save_load_round_trip(ens3, single, split, tmp_path):
-  model, _, out = ens3
+  model, hist, out = ens3
   for loaded in (load(out), EnsembleModel.load(out),
                  load(model.save(str(tmp_path / 'copy')))):
     assert isinstance(loaded, EnsembleModel) and loaded.num_members == 3
@@ -197,6 +197,15 @@ def test_save_load_round_trip(ens3, single, split, tmp_path):
                  (loaded.params, loaded.normalizer, loaded.linear))
   # The training checkpoint reloads as an ensemble too.
   assert _same(checkpoints.load_training_model(out).params, model.params)
+  # Its last epoch's weights: a member's equal its best exactly where its
+  # best epoch was the last (here every member's; the next test has none).
+  last = checkpoints.load_training_model(out, params='last')
+  run = hist['epochs_run']
+  for m, b in enumerate(hist['best_epoch']):
+    assert _same(last.member(m).params, model.member(m).params) == (
+        b == run - 1), (m, hist['best_epoch'], run)
+  with pytest.raises(ValueError, match="'best' or 'last'"):
+    checkpoints.load_training_model(out, params='first')
   with pytest.raises(ValueError, match='ensemble of 3'):
     SelfModel.load(out)
   path = single[0].save(str(tmp_path / 'single'))

@@ -134,9 +134,18 @@ def restore_training(mngr: ocp.CheckpointManager, step: int,
       state=ocp.args.StandardRestore(template)))['state']
 
 
-def load_training_model(out_dir: str):
-  """The best model so far of a (perhaps interrupted) fit in ``out_dir``
-  (an ``EnsembleModel`` for an ensemble fit)."""
+def load_training_model(out_dir: str, params: str = 'best'):
+  """The model of a (perhaps interrupted) fit in ``out_dir`` (an
+  ``EnsembleModel`` for an ensemble fit).
+
+  Args:
+    out_dir: the fit's folder.
+    params: ``'best'``: each member's best epoch so far on the validation
+      monitor (what the fit returns); ``'last'``: the latest epoch's
+      weights, every member alike.
+  """
+  if params not in ('best', 'last'):
+    raise ValueError(f"params must be 'best' or 'last', got {params!r}")
   from zsl_jax.selfmodel.ensemble import EnsembleModel, ensemble_initial_state
   from zsl_jax.selfmodel.model import SelfModel, SelfModelConfig
   from zsl_jax.selfmodel.training import FitConfig, initial_state
@@ -154,5 +163,6 @@ def load_training_model(out_dir: str):
   finally:
     mngr.close()
   cls = EnsembleModel if k else SelfModel
-  return cls(params=state['best_params'], normalizer=state['normalizer'],
+  return cls(params=state['best_params' if params == 'best' else 'params'],
+             normalizer=state['normalizer'],
              linear=state['linear'], config=config)

@@ -24,44 +24,39 @@ import os
 import sys
 
 from zsl_jax.selfmodel import EnsembleModel
+from zsl_jax.selfmodel.checkpoints import load_training_model
 
 
-def last_epoch(src: str, dst_root: str) -> str:
-  """Every member at its last epoch: the fit's final ``params``."""
-  from zsl_jax.selfmodel import checkpoints as ck
-  from zsl_jax.selfmodel.ensemble import ensemble_initial_state
-  from zsl_jax.selfmodel.model import SelfModelConfig
-  from zsl_jax.selfmodel.training import FitConfig
-  with open(os.path.join(src, 'fit_record.json')) as f:
-    rec = json.load(f)
-  mngr = ck.manager(src)
-  try:
-    step, record = ck.read_record(mngr)
-    config = SelfModelConfig.from_dict(record['model_config'])
-    k = int(record['num_members'])
-    state = ck.restore_training(mngr, step, ensemble_initial_state(
-        config, FitConfig.from_dict(record['fit_config']), k))
-  finally:
-    mngr.close()
-  model = EnsembleModel(params=state['params'],
-                        normalizer=state['normalizer'],
-                        linear=state['linear'], config=config)
-  dst = os.path.join(dst_root, config.robot,
-                     os.path.basename(os.path.normpath(src)))
+def _write(model: EnsembleModel, rec: dict, dst: str, **changes) -> str:
+  """Saves ``model`` at ``dst`` with the source's fit record, less the
+  whole-ensemble validation statistics and with ``changes``."""
   model.save(dst)
   for key in ('open_loop', 'disagreement'):
     rec.pop(key, None)
-  rec.update(path=dst, derived_from=src, params='last epoch',
-             best_epoch=[int(rec['epochs_run']) - 1] * k,
-             best_val_of_source=rec.pop('best_val', None))
+  rec.update(path=dst, **changes)
   with open(os.path.join(dst, 'fit_record.json'), 'w') as f:
     json.dump(rec, f, indent=1)
   return dst
 
 
-def main(src: str, drop: int, dst_root: str) -> str:
+def _record(src: str) -> dict:
   with open(os.path.join(src, 'fit_record.json')) as f:
-    rec = json.load(f)
+    return json.load(f)
+
+
+def last_epoch(src: str, dst_root: str) -> str:
+  """Every member at its last epoch: the fit's final ``params``."""
+  rec = _record(src)
+  model = load_training_model(src, params='last')
+  dst = os.path.join(dst_root, model.config.robot,
+                     os.path.basename(os.path.normpath(src)))
+  return _write(model, rec, dst, derived_from=src, params='last epoch',
+                best_epoch=[int(rec['epochs_run']) - 1] * model.num_members,
+                best_val_of_source=rec.pop('best_val', None))
+
+
+def main(src: str, drop: int, dst_root: str) -> str:
+  rec = _record(src)
   model = EnsembleModel.load(src)
   k = model.num_members
   keep = [i for i in range(k) if i != drop]
@@ -70,18 +65,12 @@ def main(src: str, drop: int, dst_root: str) -> str:
   sub = EnsembleModel.from_members([model.member(i) for i in keep])
   name = os.path.basename(os.path.normpath(src)).replace(
       f'ensemble_k{k}_', f'ensemble_k{k - 1}_')
-  dst = os.path.join(dst_root, rec['model_config']['robot'], name)
-  sub.save(dst)
   for key in ('best_epoch', 'best_val'):
     if isinstance(rec.get(key), list):
       rec[key] = [rec[key][i] for i in keep]
-  for key in ('open_loop', 'disagreement'):
-    rec.pop(key, None)
-  rec.update(path=dst, members=k - 1, dropped_member=drop, derived_from=src,
-             kept_members=keep)
-  with open(os.path.join(dst, 'fit_record.json'), 'w') as f:
-    json.dump(rec, f, indent=1)
-  return dst
+  return _write(sub, rec, os.path.join(dst_root, sub.config.robot, name),
+                members=k - 1, dropped_member=drop, derived_from=src,
+                kept_members=keep)
 
 
 if __name__ == '__main__':

@@ -1114,6 +1114,23 @@ def test_transfer_summary_folders_and_settings(tmp_path):
   assert '| 16.7 ± 28.9 % | 0.0 % (2/3) |' in out.read_text()
 
 
+def test_a_fit_whose_members_keep_their_first_epoch(split, tmp_path):
+  # A min_delta no epoch can meet: every member keeps epoch 0's weights,
+  # the fit warns, and the last epoch's weights are not the ones returned.
+  out = str(tmp_path / 'first')
+  cfg = dataclasses.replace(FIT, max_epochs=2, patience=2, min_delta=0.99)
+  with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter('always')
+    model, h = fit_ensemble(*split, SMALL, cfg, num_members=2, out_dir=out)
+  assert h['best_epoch'] == [0, 0] and h['epochs_run'] == 2, h
+  assert any('members [0, 1] kept their first epoch' in str(w.message)
+             for w in caught)
+  assert _same(checkpoints.load_training_model(out).params, model.params)
+  last = checkpoints.load_training_model(out, params='last')
+  for m in range(2):
+    assert not _same(last.member(m).params, model.member(m).params)
+
+
 def test_members_warn_of_a_member_kept_at_its_first_epoch():
   # Session 69: a member whose monitor never beat epoch 0 keeps epoch 0's
   # weights; penalised PPO in such an ensemble stood still. The fit warns.

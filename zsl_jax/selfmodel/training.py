@@ -753,7 +753,6 @@ def run_fit_loop(members: Members, train, val, fit_config: FitConfig,
       mngr.close()
 
   if stop_reason.startswith('diverged'):
-    import warnings
     kind = 'self-model fit' if members.k is None else \
         'self-model ensemble fit'
     warnings.warn(f'{kind} {stop_reason}', RuntimeWarning)

@@ -844,13 +844,14 @@ def test_transfer_benchmark_tiny(tmp_path):
           'fit_record.json').exists()
   prep = bench.main(common + ['--prepare', '--option', 'single',
                               '--weight-decay', '0.5', '--fit-seq-len', '8',
-                              '--fit-epochs', '1'])
+                              '--fit-epochs', '1', '--fit-keep', 'last'])
   assert prep['fit']['fit_config']['weight_decay'] == 0.5
+  assert prep['fit']['fit_config']['keep'] == prep['fit']['keep'] == 'last'
   # --fit-epochs caps the tiny fit too (its own cap is 2).
   assert prep['fit']['fit_config']['max_epochs'] == 1
   assert prep['fit']['epochs_run'] == 1
   assert prep['fit']['fit_config']['seq_len'] == 8
-  assert (models / 'single_s0_n8_wd0.5' / 'fit_record.json').exists()
+  assert (models / 'single_s0_n8_wd0.5_last' / 'fit_record.json').exists()
   timing = bench.main(common + ['--time-fit', '--time-members', '2',
                                 '--time-epochs', '2'])
   (row,) = timing['ensembles']
@@ -1129,6 +1130,46 @@ def test_a_fit_whose_members_keep_their_first_epoch(split, tmp_path):
   last = checkpoints.load_training_model(out, params='last')
   for m in range(2):
     assert not _same(last.member(m).params, model.member(m).params)
+  # keep='last' may change on resume: the finished fit gives its last
+  # epoch's weights, runs no epoch and has no member held at epoch 0.
+  with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter('always')
+    relast, h2 = fit_ensemble(*split, SMALL,
+                              dataclasses.replace(cfg, keep='last'),
+                              num_members=2, out_dir=out)
+  assert h2['resumed_from'] == 2 and h2['keep'] == 'last'
+  assert not any('first epoch' in str(w.message) for w in caught)
+  assert _same(relast.params, last.params)
+  assert _same(checkpoints.load_model(out).params, last.params)
+  assert fit_outcome(h2)['keep'] == 'last' and fit_outcome(h)['keep'] == 'best'
+
+
+def test_a_fit_that_keeps_its_last_epoch(split, tmp_path):
+  # The same unmeetable min_delta from scratch with keep='last': the model
+  # is the last epoch's, saved as such, and no warning; the record's keep
+  # is what load_training_model gives by default (an interrupted fit too).
+  out = str(tmp_path / 'last')
+  cfg = dataclasses.replace(FIT, max_epochs=2, patience=2, min_delta=0.99,
+                            keep='last')
+  with warnings.catch_warnings(record=True) as caught:
+    warnings.simplefilter('always')
+    model, h = fit_ensemble(*split, SMALL, cfg, num_members=2, out_dir=out)
+  assert h['best_epoch'] == [0, 0] and h['keep'] == 'last'
+  assert not any('first epoch' in str(w.message) for w in caught)
+  for loaded in (checkpoints.load_training_model(out),
+                 checkpoints.load_training_model(out, params='last'),
+                 checkpoints.load_model(out)):
+    assert _same(loaded.params, model.params)
+  best = checkpoints.load_training_model(out, params='best')
+  assert not _same(best.params, model.params)
+  # One model alike.
+  one, h1 = fit(*split, SMALL, cfg, out_dir=str(tmp_path / 'one'))
+  assert _same(one.params, checkpoints.load_training_model(
+      str(tmp_path / 'one'), params='last').params)
+  assert not _same(one.params, checkpoints.load_training_model(
+      str(tmp_path / 'one'), params='best').params)
+  with pytest.raises(ValueError, match='keep'):
+    FitConfig(keep='first')
 
 
 def test_members_warn_of_a_member_kept_at_its_first_epoch():

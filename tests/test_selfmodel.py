@@ -389,12 +389,15 @@ def test_cli_fit(split, tmp_path, capsys):
                  '--batch-size', '16', '--seq-len', '20', '--hidden', '16',
                  '--windows-per-epoch', '64', '--no-progress',
                  '--column-weights', 'vel_x=3', '--monitor-columns',
-                 'vel_x,z'])
+                 'vel_x,z', '--keep', 'last'])
   assert rc == 0
+  assert 'the model keeps the last epoch, 1' in capsys.readouterr().out
   report = json.loads((out / 'open_loop_error.json').read_text())
   assert report['fit']['epochs_run'] == 2
   assert report['fit_config']['column_weights'] == [['vel_x', 3.0]]
   assert report['fit_config']['monitor_columns'] == ['vel_x', 'z']
+  assert report['fit_config']['keep'] == 'last'
+  assert report['fit']['keep'] == 'last'
   assert report['model_config']['hidden_size'] == 16
   assert report['fit_config']['learning_rate'] == FitConfig().learning_rate
   assert (out / 'open_loop_error.png').stat().st_size > 1000

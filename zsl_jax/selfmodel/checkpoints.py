@@ -6,7 +6,8 @@ A fit's ``out_dir`` holds::
                            best params, normaliser, linear baseline, rng and
                            a JSON record (configs, epoch, step, early-stop
                            state, history, dataset fingerprints)
-  out_dir/selfmodel/       the final model (best params), by save_model
+  out_dir/selfmodel/       the final model (best params, or the last
+                           epoch's: FitConfig.keep), by save_model
 
 ``load_model(out_dir)`` reads ``selfmodel/`` and, if a fit was interrupted
 before writing it, the best params of the latest training checkpoint. An
@@ -134,17 +135,17 @@ def restore_training(mngr: ocp.CheckpointManager, step: int,
       state=ocp.args.StandardRestore(template)))['state']
 
 
-def load_training_model(out_dir: str, params: str = 'best'):
+def load_training_model(out_dir: str, params: str | None = None):
   """The model of a (perhaps interrupted) fit in ``out_dir`` (an
   ``EnsembleModel`` for an ensemble fit).
 
   Args:
     out_dir: the fit's folder.
     params: ``'best'``: each member's best epoch so far on the validation
-      monitor (what the fit returns); ``'last'``: the latest epoch's
-      weights, every member alike.
+      monitor; ``'last'``: the latest epoch's weights, every member alike;
+      None (default): what the fit returns, its ``FitConfig.keep``.
   """
-  if params not in ('best', 'last'):
+  if params not in (None, 'best', 'last'):
     raise ValueError(f"params must be 'best' or 'last', got {params!r}")
   from zsl_jax.selfmodel.ensemble import EnsembleModel, ensemble_initial_state
   from zsl_jax.selfmodel.model import SelfModel, SelfModelConfig
@@ -156,6 +157,7 @@ def load_training_model(out_dir: str, params: str = 'best'):
       raise FileNotFoundError(f'no checkpoint in {out_dir}/{TRAIN_DIR}')
     config = SelfModelConfig.from_dict(record['model_config'])
     fit_config = FitConfig.from_dict(record['fit_config'])
+    params = params or fit_config.keep
     k = record.get('num_members')
     template = (ensemble_initial_state(config, fit_config, int(k)) if k
                 else initial_state(config, fit_config))

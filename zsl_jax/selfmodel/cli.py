@@ -27,6 +27,7 @@ _FIT_OPTIONS = {
     'seed': 'seed', 'lr': 'learning_rate', 'patience': 'patience',
     'windows_per_epoch': 'windows_per_epoch', 'grad_clip': 'grad_clip',
     'lr_schedule': 'lr_schedule', 'weight_decay': 'weight_decay',
+    'keep': 'keep',
 }
 _MODEL_OPTIONS = {'hidden': 'hidden_size', 'prior_scale': 'prior_scale'}
 
@@ -77,6 +78,10 @@ def add_config_args(p, prefix: str = '', ensemble: bool = True) -> None:
                  metavar='NAME,...',
                  help='pick the best epoch on the validation loss of only '
                  'these columns (default: all)')
+  p.add_argument(f('keep'), choices=('best', 'last'), default=None,
+                 help="the model's weights: each member's best epoch on the "
+                 "validation monitor (default) or the last epoch's (where "
+                 'the monitor is flat, best can keep a member at epoch 0)')
   p.add_argument(f('hidden'), type=int, default=None, help='GRU width')
   p.add_argument(f('decoder'), type=str, default=None,
                  help='decoder hidden widths, comma separated (e.g. 256)')
@@ -229,8 +234,11 @@ def run(args) -> int:
   best = history['best_val']
   best = (f'{best:.4g}' if not ensemble else
           '[' + ', '.join(f'{v:.4g}' for v in best) + ']')
+  kept = ('' if history.get('keep', 'best') == 'best' else
+          f'; the model keeps the last epoch, {history["epochs_run"] - 1}')
   print(f'stopped: {history["stop_reason"]}; best epoch '
-        f'{history["best_epoch"]} (validation {history["monitor"]} {best})')
+        f'{history["best_epoch"]} (validation {history["monitor"]} {best})'
+        f'{kept}')
   print(summary_table(report))
   if ensemble:
     d = report['disagreement']

@@ -34,6 +34,7 @@ from zsl_jax.selfmodel.normalizer import Normalizer
 
 _METRICS = ('loss', 'recon', 'single', 'seq')
 _SCHEDULES = ('constant', 'cosine')
+KEEP = ('best', 'last')  # FitConfig.keep
 
 
 @dataclasses.dataclass(frozen=True)
@@ -74,6 +75,16 @@ class FitConfig:
       is the mean of its metric over only these columns (e.g. the paper's,
       when extra sensors are fed in as inputs whose own prediction should
       not pick the epoch). Empty (default): every column.
+    keep: which weights the fit returns and saves as its model: ``'best'``
+      (default), each member's best epoch on the monitor (early stopping,
+      as the paper); ``'last'``, the epoch the fit stopped at (every member
+      alike; it still stops on the monitor's patience). Where the monitor
+      is nearly flat (halfcheetah's 100-step open loop) 'best' can keep a
+      member at its first epoch; session 69 (benchmarks/RESULTS.md) found
+      such members stopping PPO's walk in a penalised ensemble and the same
+      fits at their last epoch walking. May change when a fit resumes (it
+      does not change the training), so a finished fit gives its other
+      weights without a refit.
   """
 
   seq_len: int = 100
@@ -94,6 +105,7 @@ class FitConfig:
   std_floor: float = 1e-3
   column_weights: tuple[tuple[str, float], ...] = ()
   monitor_columns: tuple[str, ...] = ()
+  keep: str = 'best'
 
   def __post_init__(self):
     # Lists from JSON or a user become tuples: the config stays hashable.
@@ -130,6 +142,8 @@ class FitConfig:
     if self.monitor not in _METRICS:
       raise ValueError(f'monitor must be one of {_METRICS}, got '
                        f'{self.monitor!r}')
+    if self.keep not in KEEP:
+      raise ValueError(f'keep must be one of {KEEP}, got {self.keep!r}')
 
   @property
   def num_batches(self) -> int:
@@ -217,7 +231,8 @@ def monitor_scores(metrics: dict[str, Any], fit_config: FitConfig,
 # epochs already run computed (a lower learning rate or tighter clip is the
 # way on after a divergence). Resuming with the same settings is bit exact.
 # (With the cosine schedule, a new max_epochs stretches the rest of it.)
-_RESUMABLE = ('max_epochs', 'patience', 'learning_rate', 'grad_clip')
+# ``keep`` only picks which of the saved weights the fit returns.
+_RESUMABLE = ('max_epochs', 'patience', 'learning_rate', 'grad_clip', 'keep')
 
 
 def _trainable_mask(params):
@@ -660,9 +675,10 @@ def run_fit_loop(members: Members, train, val, fit_config: FitConfig,
   callback.
 
   Returns:
-    (best params, history: per-epoch lists and ``best_epoch``, ``best_val``,
-    ``monitor``, ``stop_reason``, ``resumed_from``, ``step``,
-    ``epochs_run``).
+    (the params ``fit_config.keep`` names: each member's best on the
+    monitor, or the last epoch's; history: per-epoch lists and
+    ``best_epoch``, ``best_val``, ``monitor``, ``keep``, ``stop_reason``,
+    ``resumed_from``, ``step``, ``epochs_run``).
   """
   # Names checked now, not after the first epoch's minutes.
   fit_config.monitor_index(train.sensor_names)
@@ -756,13 +772,17 @@ def run_fit_loop(members: Members, train, val, fit_config: FitConfig,
     kind = 'self-model fit' if members.k is None else \
         'self-model ensemble fit'
     warnings.warn(f'{kind} {stop_reason}', RuntimeWarning)
-  stuck = members.first_epoch(early, epoch)
+  # With keep='last' no member is held at its first epoch, whatever the
+  # monitor said.
+  stuck = members.first_epoch(early, epoch) if fit_config.keep == 'best' \
+      else None
   if stuck:
     warnings.warn(stuck, RuntimeWarning)
-  return best_params, dict(
+  return best_params if fit_config.keep == 'best' else params, dict(
       history, best_epoch=early['best_epoch'], best_val=early['best_val'],
-      monitor=fit_config.monitor, stop_reason=stop_reason,
-      resumed_from=resumed_from, step=step, epochs_run=epoch)
+      monitor=fit_config.monitor, keep=fit_config.keep,
+      stop_reason=stop_reason, resumed_from=resumed_from, step=step,
+      epochs_run=epoch)
 
 
 def fit_outcome(history: dict[str, Any]) -> dict[str, Any]:
@@ -773,14 +793,15 @@ def fit_outcome(history: dict[str, Any]) -> dict[str, Any]:
 
   Returns:
     ``best_epoch``, ``best_val`` (per member lists for an ensemble),
-    ``monitor``, ``stop_reason``, ``epochs_run`` and ``resumed_from`` (the
+    ``monitor``, ``keep`` (whose weights the model holds: ``best_epoch``'s
+    or the last), ``stop_reason``, ``epochs_run`` and ``resumed_from`` (the
     epoch a resumed fit went on after, else None: a resumed fit's wall time
     counts only the epochs of its own process).
   """
   from zsl_jax.jsonio import plain
-  return {k: plain(history.get(k)) for k in (
-      'best_epoch', 'best_val', 'monitor', 'stop_reason', 'epochs_run',
-      'resumed_from')}
+  return {k: plain(history.get(k, 'best' if k == 'keep' else None))
+          for k in ('best_epoch', 'best_val', 'monitor', 'keep',
+                    'stop_reason', 'epochs_run', 'resumed_from')}
 
 
 def fit(train, val, model_config: SelfModelConfig | None = None,
@@ -799,7 +820,8 @@ def fit(train, val, model_config: SelfModelConfig | None = None,
     progress: show a tqdm bar.
 
   Returns:
-    (model with the best validation params, history dict: per-epoch lists
+    (model with the best validation params, or the last epoch's where
+    ``fit_config.keep`` is 'last', history dict: per-epoch lists
     ``epoch``, ``train_*``, ``val_*``, ``seconds``, ``windows_per_s``, and
     ``best_epoch``, ``best_val``, ``stop_reason``, ``resumed_from``).
 

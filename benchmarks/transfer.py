@@ -216,6 +216,27 @@ def check_cached_epochs(path: str, record: dict[str, Any],
       'to fit again')
 
 
+def reuse_keep_fit(path: str, fit_cfg) -> bool:
+  """Seeds a ``--fit-keep last`` model's folder with the training
+  checkpoints of the same fit under the default keep (its folder name less
+  the '_last' tag), if there are any: ``keep`` may change on resume, so the
+  fit then resumes from there and trains only the epochs it lacks, and the
+  two models are one fit's. Returns whether it copied."""
+  import shutil
+  from zsl_jax.selfmodel.checkpoints import TRAIN_DIR
+  tag = f'_{fit_cfg.keep}'
+  if fit_cfg.keep == 'best' or not path.endswith(tag):
+    return False
+  src = os.path.join(path[:-len(tag)], TRAIN_DIR)
+  dst = os.path.join(path, TRAIN_DIR)
+  if not os.path.isdir(src) or os.path.exists(dst):
+    return False
+  shutil.copytree(src, dst)
+  print(f'{path}: resumes the fit in {os.path.dirname(src)} (keep='
+        f'{fit_cfg.keep!r})', file=sys.stderr)
+  return True
+
+
 def get_model(args, train, val, members: int) -> tuple[Any, dict[str, Any]]:
   """The cached model of (robot, seed, K), fitted (or resumed) if missing.
 
@@ -239,6 +260,7 @@ def get_model(args, train, val, members: int) -> tuple[Any, dict[str, Any]]:
                        '--model-dir')
     check_cached_epochs(path, record, fit_cfg.max_epochs)
     return selfmodel.load(path), dict(record, cached=True)
+  reuse_keep_fit(path, fit_cfg)
   t0 = time.perf_counter()
   if members > 1 or bootstrap:
     model, hist = selfmodel.fit_ensemble(

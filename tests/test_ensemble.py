@@ -829,6 +829,17 @@ def test_transfer_benchmark_tiny(tmp_path):
   assert (models / 'ensemble_k3_s0' / 'fit_record.json').exists()
   prep = bench.main(common + ['--prepare', '--option', 'mean'])
   assert prep['members'] == 3 and prep['fit']['cached']
+  # --fit-keep last: a model of its own, from the same fit resumed (no
+  # epoch trained again), holding that fit's last-epoch weights.
+  last = bench.main(common + ['--prepare', '--option', 'mean',
+                              '--fit-keep', 'last'])
+  assert not last['fit']['cached'] and last['fit']['keep'] == 'last'
+  assert last['fit']['resumed_from'] == prep['fit']['epochs_run'] == \
+      last['fit']['epochs_run']
+  assert _same(checkpoints.load_model(
+      str(models / 'ensemble_k3_s0_last')).params,
+               checkpoints.load_training_model(
+                   str(models / 'ensemble_k3_s0'), params='last').params)
   prep = bench.main(common + ['--prepare', '--option', 'single'])
   assert prep['members'] == 1 and not prep['fit']['cached']
   assert 'disagreement' not in prep['fit'] and prep['fit']['open_loop']

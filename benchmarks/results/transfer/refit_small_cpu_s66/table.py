@@ -35,6 +35,7 @@ for s in SEEDS:
 for d in sorted(glob.glob(os.path.join(HERE, 'drop', '*'))):
   n = os.path.basename(d)
   what = ('21,000 random' if n.startswith('r0') else
+          '+ 10,000 more random' if n.startswith('c') else
           '+ 10,000 of round 0 seed 1\'s')
   RUNS += ((f'drop/{n}', n, n.replace('_', ', '), what),)
 

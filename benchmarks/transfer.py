@@ -641,8 +641,11 @@ def _settings(record: dict[str, Any]) -> dict[str, Any]:
     # (sensor names follow from the robot and the velocity frame above)
     out.update({f'model.{k}': v for k, v in SelfModelConfig.from_dict(
         fit['model_config']).to_dict().items() if k != 'sensor_names'})
-  out.update({f'fit.{k}': v for k, v in
-              (fit.get('fit_config') or {}).items() if k != 'seed'})
+  if fit.get('fit_config'):  # the same way: a run from before a field
+    # (keep, session 70) has its default, and splits nothing
+    from zsl_jax.selfmodel import FitConfig
+    out.update({f'fit.{k}': v for k, v in FitConfig.from_dict(
+        fit['fit_config']).to_dict().items() if k != 'seed'})
   return out
 
 

@@ -1081,6 +1081,19 @@ def test_transfer_summary_folders_and_settings(tmp_path):
   assert rows['threshold']['seeds'] == [0, 1]
   only_b = bench.summarize(str(tmp_path / 'b'))
   assert [r['label'] for r in only_b['rows']] == ['penalty']
+  # A record from before FitConfig.keep pools with keep='best' (its
+  # default), not with keep='last'.
+  path = tmp_path / 'b' / 'penalty_2.json'
+  rec = json.loads(path.read_text())
+  for keep, want in (('best', ['penalty']),
+                     ('last', ['penalty [keep=best]', 'penalty [keep=last]'])):
+    rec['fit']['fit_config']['keep'] = keep
+    path.write_text(json.dumps(rec))
+    labels = sorted(r['label'] for r in bench.summarize(
+        str(tmp_path / 'b'))['rows'])
+    assert labels == want, labels
+  del rec['fit']['fit_config']['keep']
+  path.write_text(json.dumps(rec))
   # Nor does a fit of another size pool with them.
   path = tmp_path / 'b' / 'penalty_2.json'
   rec = json.loads(path.read_text())

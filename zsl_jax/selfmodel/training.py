@@ -645,8 +645,10 @@ class Members:
     return (f'ensemble members {stuck} kept their first epoch (best epochs '
             f'{early["best_epoch"]} over {epochs_run}): their validation '
             'monitor never improved after epoch 0, so they are barely '
-            'trained and inflate the disagreement; refit with another seed, '
-            'drop them or pick the epoch on another monitor')
+            'trained and inflate the disagreement; keep the last epoch '
+            "(FitConfig(keep='last'), zsl fit --keep last: resuming this "
+            'fit with it trains nothing), refit with another seed, drop '
+            'them or pick the epoch on another monitor')
 
   def postfix(self, metrics: dict[str, Any], early: dict[str, Any]
               ) -> dict[str, Any]:

@@ -10,7 +10,8 @@ A fit's ``out_dir`` holds::
                            epoch's: FitConfig.keep), by save_model
 
 ``load_model(out_dir)`` reads ``selfmodel/`` and, if a fit was interrupted
-before writing it, the best params of the latest training checkpoint. An
+before writing it, the latest training checkpoint's best params (or last,
+as its ``FitConfig.keep`` says). An
 ensemble (``fit_ensemble``) is one checkpoint of the same layout, its
 params stacked on a leading member axis; ``load_model`` returns a
 ``SelfModel`` or an ``EnsembleModel``, whichever the folder holds.
@@ -143,7 +144,9 @@ def load_training_model(out_dir: str, params: str | None = None):
     out_dir: the fit's folder.
     params: ``'best'``: each member's best epoch so far on the validation
       monitor; ``'last'``: the latest epoch's weights, every member alike;
-      None (default): what the fit returns, its ``FitConfig.keep``.
+      None (default): what the fit returns, the ``FitConfig.keep`` its
+      latest checkpoint records (a resume that changed keep and trained no
+      epoch wrote none: its ``selfmodel/`` folder has that model).
   """
   if params not in (None, 'best', 'last'):
     raise ValueError(f"params must be 'best' or 'last', got {params!r}")

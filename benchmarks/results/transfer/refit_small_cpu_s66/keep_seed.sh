@@ -7,12 +7,15 @@
 # (transfer.py copies its checkpoints, trains nothing) and PPO again on the
 # same seeds and MJX starts.
 #   bash keep_seed.sh 11   (about an hour on 2 CPU cores)
+#   ARMS=round1 bash keep_seed.sh 12   (one arm, about half that)
 set -e
 S=${1:-11}
 FIT_SEED=$S . "$(dirname "$0")/common.sh"
 cd /tmp
+ARMS=${ARMS:-round1 control}  # ARMS=round1: the policy arm only
 for arm in round1:merged.npz:w1_s$S:refit_penalty15_k3_ds_h20 control:merged_rand.npz:wc_s$S:rand31k_penalty15_k3_ds_h20; do
   IFS=: read -r name data w label <<< "$arm"
+  [[ " $ARMS " == *" $name "* ]] || continue
   for keep in best last; do
     out=$D/seed${S}_$name; [ $keep = last ] && out=${out}_last
     mkdir -p $out

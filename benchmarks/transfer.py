@@ -142,8 +142,8 @@ def model_configs(args, train, val):
 
 
 def fit_overrides(args) -> dict[str, Any]:
-  """FitConfig's weight_decay, column_weights, monitor_columns and keep
-  from the flags."""
+  """FitConfig's weight_decay, column_weights, monitor_columns, keep and
+  monitor from the flags."""
   from zsl_jax.selfmodel.cli import parse_column_weights, parse_names
   out: dict[str, Any] = {}
   if getattr(args, 'weight_decay', None):
@@ -154,6 +154,8 @@ def fit_overrides(args) -> dict[str, Any]:
     out['monitor_columns'] = parse_names(args.monitor_columns)
   if getattr(args, 'fit_keep', None):
     out['keep'] = args.fit_keep
+  if getattr(args, 'fit_monitor', None):
+    out['monitor'] = args.fit_monitor
   return out
 
 
@@ -169,8 +171,8 @@ def data_tag(args) -> str:
 def model_tag(args) -> str:
   """The data's tag, then '_prior<BETA>' for a randomized prior, '_n<N>'
   for --fit-seq-len, '_wd<W>' for weight decay, '_cw...' for column weights
-  (``base=4`` -> ``_cw-base4``), '_mon...' for monitor columns, '_last'
-  for --fit-keep last."""
+  (``base=4`` -> ``_cw-base4``), '_mon...' for monitor columns, '_by<M>'
+  for a --fit-monitor M other than 'seq', '_last' for --fit-keep last."""
   prior = getattr(args, 'prior_scale', None)
   tag = data_tag(args) + (f'_prior{prior:g}' if prior else '')
   if getattr(args, 'fit_seq_len', None):
@@ -182,6 +184,8 @@ def model_tag(args) -> str:
     tag += '_cw' + ''.join(f'-{n}{w:g}' for n, w in cols['column_weights'])
   if 'monitor_columns' in cols:
     tag += '_mon' + ''.join(f'-{n}' for n in cols['monitor_columns'])
+  if cols.get('monitor', 'seq') != 'seq':
+    tag += f'_by{cols["monitor"]}'
   if cols.get('keep', 'best') != 'best':
     tag += f'_{cols["keep"]}'
   return tag.replace(':', '')
@@ -989,6 +993,10 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--monitor-columns', default=None, metavar='NAME,...',
                  help="the fit's best epoch on these columns only (FitConfig."
                  'monitor_columns)')
+  p.add_argument('--fit-monitor', choices=('seq', 'single', 'recon', 'loss'),
+                 default=None,
+                 help="the validation metric that picks the fit's best epoch "
+                 "and stops it (FitConfig.monitor, default 'seq')")
   p.add_argument('--fit-keep', choices=('best', 'last'), default=None,
                  help="the fit's model: each member's best epoch on the "
                  "validation monitor (default) or the last epoch's weights "

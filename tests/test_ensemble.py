@@ -1041,6 +1041,12 @@ def test_transfer_summary(tmp_path):
   assert bench.label_of(bench.parse(['--velocity-frame', 'heading', '--label',
                                      'x'])) == 'x'
   assert bench.data_tag(bench.parse(['--robot', 'ant'])) == ''
+  # --fit-monitor: the fit's own folder (a model picked on another metric
+  # is another model), the default's folder unchanged; with --fit-keep.
+  args = bench.parse(['--fit-monitor', 'loss', '--fit-keep', 'last'])
+  assert bench.model_tag(args) == '_byloss_last'
+  assert bench.fit_overrides(args) == {'monitor': 'loss', 'keep': 'last'}
+  assert bench.model_tag(bench.parse(['--fit-monitor', 'seq'])) == ''
 
 
 def test_transfer_summary_folders_and_settings(tmp_path):

@@ -402,6 +402,16 @@ def test_cli_fit(split, tmp_path, capsys):
   assert report['fit_config']['learning_rate'] == FitConfig().learning_rate
   assert (out / 'open_loop_error.png').stat().st_size > 1000
   assert SelfModel.load(str(out)).config.hidden_size == 16
+  # --monitor: the metric that picks the epoch, in the record and the
+  # printed line.
+  rc = cli.main(['fit', '--data', path, '--out', str(tmp_path / 'r4'),
+                 '--epochs', '1', '--batch-size', '16', '--seq-len', '20',
+                 '--hidden', '16', '--windows-per-epoch', '64',
+                 '--no-progress', '--monitor', 'single'])
+  assert rc == 0 and '(validation single ' in capsys.readouterr().out
+  report = json.loads((tmp_path / 'r4' / 'open_loop_error.json').read_text())
+  assert report['fit_config']['monitor'] == 'single'
+  assert report['fit']['monitor'] == 'single'
   rc = cli.main(['fit', '--data', path, '--out', str(tmp_path / 'r2'),
                  '--seq-len', '500', '--no-progress'])
   assert rc == 2 and 'seq_len' in capsys.readouterr().err

@@ -27,7 +27,7 @@ _FIT_OPTIONS = {
     'seed': 'seed', 'lr': 'learning_rate', 'patience': 'patience',
     'windows_per_epoch': 'windows_per_epoch', 'grad_clip': 'grad_clip',
     'lr_schedule': 'lr_schedule', 'weight_decay': 'weight_decay',
-    'keep': 'keep',
+    'keep': 'keep', 'monitor': 'monitor',
 }
 _MODEL_OPTIONS = {'hidden': 'hidden_size', 'prior_scale': 'prior_scale'}
 
@@ -78,6 +78,13 @@ def add_config_args(p, prefix: str = '', ensemble: bool = True) -> None:
                  metavar='NAME,...',
                  help='pick the best epoch on the validation loss of only '
                  'these columns (default: all)')
+  # FitConfig's _METRICS and KEEP, spelled out: importing training here
+  # would load jax before a command's flags are parsed.
+  p.add_argument(f('monitor'), choices=('seq', 'single', 'recon', 'loss'),
+                 default=None,
+                 help='validation metric that picks the best epoch and stops '
+                 "the fit: 'seq' the open loop (default), 'single' one step, "
+                 "'recon' the corrector's, 'loss' the training loss")
   p.add_argument(f('keep'), choices=('best', 'last'), default=None,
                  help="the model's weights: each member's best epoch on the "
                  "validation monitor (default) or the last epoch's (where "

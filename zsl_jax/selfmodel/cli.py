@@ -84,7 +84,8 @@ def add_config_args(p, prefix: str = '', ensemble: bool = True) -> None:
                  default=None,
                  help='validation metric that picks the best epoch and stops '
                  "the fit: 'seq' the open loop (default), 'single' one step, "
-                 "'recon' the corrector's, 'loss' the training loss")
+                 "'recon' the corrector's, 'loss' the mean of the three (the "
+                 'training objective)')
   p.add_argument(f('keep'), choices=('best', 'last'), default=None,
                  help="the model's weights: each member's best epoch on the "
                  "validation monitor (default) or the last epoch's (where "

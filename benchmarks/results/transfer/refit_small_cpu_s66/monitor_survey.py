@@ -2,8 +2,9 @@
 would have kept under each validation monitor (FitConfig.monitor), read
 from the fits' own per-epoch validation history (no refit: the monitor
 does not change training when the fit never stops early, as none of these
-6-epoch fits did), with the fit's rule (an epoch counts where it improves
-on the best by min_delta, relative).
+6-epoch fits did), with the fit's own rule (training.Members: an epoch
+counts where it
+improves on the best by min_delta, relative).
 
     python benchmarks/results/transfer/refit_small_cpu_s66/monitor_survey.py [/tmp/mbs] > monitor_survey.md
 """
@@ -11,6 +12,10 @@ import glob
 import json
 import os
 import sys
+
+import numpy as np
+
+from zsl_jax.selfmodel.training import Members
 
 M = sys.argv[1] if len(sys.argv) > 1 else '/tmp/mbs'
 # The loop's fits as they ran (refit_seed.sh, keep_seed.sh): work dir ->
@@ -26,15 +31,13 @@ MONITORS = ('seq', 'single', 'recon', 'loss')
 
 
 def best_epochs(vals: list[list[float]], min_delta: float) -> list[int]:
-  """Each member's kept epoch: vals [epochs][members]."""
-  out = []
-  for m in range(len(vals[0])):
-    best, be = float('inf'), -1
-    for e, row in enumerate(vals):
-      if row[m] < best * (1 - min_delta) or be < 0:
-        best, be = row[m], e
-    out.append(be)
-  return out
+  """Each member's kept epoch, by the fit's own early-stopping record
+  (training.Members): vals [epochs][members]."""
+  members = Members(len(vals[0]))
+  early = members.initial()
+  for epoch, scores in enumerate(vals):
+    early, _ = members.update(early, np.asarray(scores), epoch, min_delta)
+  return early['best_epoch']
 
 
 print('| fit | epochs run | ' + ' | '.join(MONITORS) + ' |')

@@ -3,8 +3,7 @@ would have kept under each validation monitor (FitConfig.monitor), read
 from the fits' own per-epoch validation history (no refit: the monitor
 does not change training when the fit never stops early, as none of these
 6-epoch fits did), with the fit's own rule (training.Members: an epoch
-counts where it
-improves on the best by min_delta, relative).
+counts where it improves on the best by min_delta, relative).
 
     python benchmarks/results/transfer/refit_small_cpu_s66/monitor_survey.py [/tmp/mbs] > monitor_survey.md
 """

@@ -957,6 +957,7 @@ def _relabel(text: str) -> tuple[str, str]:
 
 
 def parse(argv=None) -> argparse.Namespace:
+  from zsl_jax.selfmodel.training import KEEP, MONITORS
   p = argparse.ArgumentParser(description=__doc__,
                               formatter_class=argparse.RawTextHelpFormatter)
   p.add_argument('--robot', default='halfcheetah')
@@ -993,11 +994,11 @@ def parse(argv=None) -> argparse.Namespace:
   p.add_argument('--monitor-columns', default=None, metavar='NAME,...',
                  help="the fit's best epoch on these columns only (FitConfig."
                  'monitor_columns)')
-  p.add_argument('--fit-monitor', choices=('seq', 'single', 'recon', 'loss'),
+  p.add_argument('--fit-monitor', choices=MONITORS,
                  default=None,
                  help="the validation metric that picks the fit's best epoch "
                  "and stops it (FitConfig.monitor, default 'seq')")
-  p.add_argument('--fit-keep', choices=('best', 'last'), default=None,
+  p.add_argument('--fit-keep', choices=KEEP, default=None,
                  help="the fit's model: each member's best epoch on the "
                  "validation monitor (default) or the last epoch's weights "
                  '(FitConfig.keep)')

@@ -20,6 +20,7 @@ import os
 from typing import Any
 
 from zsl_jax.data_cli import positive_int
+from zsl_jax.selfmodel.training import KEEP, MONITORS
 
 # --option -> (config, field); None defaults mean "not given".
 _FIT_OPTIONS = {
@@ -78,15 +79,13 @@ def add_config_args(p, prefix: str = '', ensemble: bool = True) -> None:
                  metavar='NAME,...',
                  help='pick the best epoch on the validation loss of only '
                  'these columns (default: all)')
-  # FitConfig's _METRICS and KEEP, spelled out: importing training here
-  # would load jax before a command's flags are parsed.
-  p.add_argument(f('monitor'), choices=('seq', 'single', 'recon', 'loss'),
+  p.add_argument(f('monitor'), choices=MONITORS,
                  default=None,
                  help='validation metric that picks the best epoch and stops '
                  "the fit: 'seq' the open loop (default), 'single' one step, "
                  "'recon' the corrector's, 'loss' the mean of the three (the "
                  'training objective)')
-  p.add_argument(f('keep'), choices=('best', 'last'), default=None,
+  p.add_argument(f('keep'), choices=KEEP, default=None,
                  help="the model's weights: each member's best epoch on the "
                  "validation monitor (default) or the last epoch's (where "
                  'the monitor is flat, best can keep a member at epoch 0)')

@@ -35,6 +35,7 @@ from zsl_jax.selfmodel.normalizer import Normalizer
 _METRICS = ('loss', 'recon', 'single', 'seq')
 _SCHEDULES = ('constant', 'cosine')
 KEEP = ('best', 'last')  # FitConfig.keep
+MONITORS = _METRICS  # FitConfig.monitor
 
 
 @dataclasses.dataclass(frozen=True)

@@ -39,7 +39,14 @@ compile). ``sps_wall`` counts the evaluations between epochs;
 time to the second progress call beyond what the steady training rate
 explains (reset, evaluation and training-epoch compiles plus one
 evaluation). ``wall_to_n_s`` is the measured wall clock of the whole
-``train_policy`` call, for ``steps`` env steps.
+``train_policy`` call, for ``steps`` env steps. ``--repeats N`` runs the
+env list N times in the one process, every other time in reverse order
+(model, zero, zero, model, ...): a row's ``{a}_over_{b}`` is then the mean
+of the N ratios, each from runs side by side, ``{a}_over_{b}_each`` the N
+ratios and ``repeats`` every run's timing (``row[env]`` stays the first).
+Between processes the ratio at 16,384 envs moves by a few points
+(RESULTS, sessions 69 and 71), so one run a cell does not say which
+robot's model env costs more.
 
 Each PPO training step collects ``--rounds`` unrolls from every env
 (``batch_size * num_minibatches = rounds * num_envs``); the rest is
@@ -67,6 +74,8 @@ trained ``--model`` brings its own frame).
       --envs model,model_nonet,zero   # where the model env's cost goes
   python benchmarks/ppo_speed.py --robot hopper --num-envs 16384 --steps 100000000 \
       --envs model,model_gemm,zero   # the GRU's input projection
+  python benchmarks/ppo_speed.py --robot halfcheetah --num-envs 16384 \
+      --steps 100000000 --envs model,zero --repeats 3   # the ratio's spread
   python benchmarks/ppo_speed.py --robot hopper --num-envs 4096 --steps 100000000 \
       --envs model,zero --rounds 16 --ppo num_minibatches=32 \
       --ppo unroll_length=5   # the issue's PPO settings
@@ -90,6 +99,7 @@ from typing import Any, Sequence
 
 import jax
 import jax.numpy as jnp
+import numpy as np
 from brax.envs import base as brax_base
 
 import zsl_jax  # noqa: F401  (installs the brax compat shim)
@@ -304,6 +314,18 @@ def env_variants(model, robot: str, task: str, real) -> dict[str, Any]:
           'zero': lambda: ZeroCostEnv(real)}
 
 
+# The ratios each row reports, ``{a}_over_{b}``: the first env's training
+# rate over the second's, from the same repeat of the same process.
+RATIOS = (('model', 'real'), ('model', 'zero'), ('real', 'zero'),
+          ('model_flax', 'zero'), ('model', 'model_flax'),
+          ('model_nonet', 'zero'), ('model', 'model_nonet'),
+          ('model_gemm', 'zero'), ('model', 'model_gemm'),
+          ('model_pallas', 'zero'), ('model_pallas', 'model'),
+          ('model_f32', 'zero'), ('model_tf32', 'zero'),
+          ('model_bf16', 'zero'), ('model_f32', 'model'),
+          ('model_tf32', 'model'), ('model_bf16', 'model'))
+
+
 def timing(rows: list[dict[str, float]], total_s: float) -> dict[str, Any]:
   """Our rates from ``train_policy`` history rows (needs >= 3 rows)."""
   if len(rows) < 3:
@@ -364,22 +386,28 @@ def bench_speed(args, save=lambda rows: None) -> list[dict[str, Any]]:
     if args.real_steps:  # its own budget, recorded beside the others'
       real_config = speed_config(args.robot, n, args, args.real_steps)
       row['real_ppo_config'] = real_config.to_json()
-    for name in args.envs.split(','):
-      hist, _, total = de.train_until(
-          variants[name](), real_config if name == 'real' else config, None)
-      row[name] = timing(hist, total)
-      print(json.dumps({'num_envs': n, 'env': name, **row[name]}),
-            file=sys.stderr, flush=True)
-    for a, b in (('model', 'real'), ('model', 'zero'), ('real', 'zero'),
-                 ('model_flax', 'zero'), ('model', 'model_flax'),
-                 ('model_nonet', 'zero'), ('model', 'model_nonet'),
-                 ('model_gemm', 'zero'), ('model', 'model_gemm'),
-                 ('model_pallas', 'zero'), ('model_pallas', 'model'),
-                 ('model_f32', 'zero'), ('model_tf32', 'zero'),
-                 ('model_bf16', 'zero'), ('model_f32', 'model'),
-                 ('model_tf32', 'model'), ('model_bf16', 'model')):
+    names = args.envs.split(',')
+    repeats = []
+    for rep in range(args.repeats):
+      # Odd repeats run the envs in reverse (A B, B A, ...), so a drift of
+      # the card over the process does not favour the env that runs first.
+      runs = {}
+      for name in (names if rep % 2 == 0 else names[::-1]):
+        hist, _, total = de.train_until(
+            variants[name](), real_config if name == 'real' else config, None)
+        runs[name] = timing(hist, total)
+        print(json.dumps({'num_envs': n, 'env': name, 'repeat': rep,
+                          **runs[name]}), file=sys.stderr, flush=True)
+      repeats.append(runs)
+    row.update(repeats[0])  # each env's first run, as with one repeat
+    for a, b in RATIOS:
       if a in row and b in row:
-        row[f'{a}_over_{b}'] = row[a]['sps_train'] / row[b]['sps_train']
+        each = [r[a]['sps_train'] / r[b]['sps_train'] for r in repeats]
+        row[f'{a}_over_{b}'] = float(np.mean(each))
+        if args.repeats > 1:
+          row[f'{a}_over_{b}_each'] = each
+    if args.repeats > 1:
+      row['repeats'] = repeats
     rows.append(row)
     save(rows)  # a run cut short by a time limit keeps the sizes done
   return rows
@@ -469,6 +497,11 @@ def parse(argv=None) -> argparse.Namespace:
                  'so their ratio wants a longer timed stretch than MJX')
   p.add_argument('--rounds', type=int, default=1,
                  help='unrolls per env per PPO training step')
+  p.add_argument('--repeats', type=int, default=1,
+                 help='run the env list this many times in the process, '
+                 'every other time in reverse order; each ratio is the mean '
+                 'of its repeats\' (each in {a}_over_{b}_each, every run in '
+                 'the row\'s "repeats")')
   p.add_argument('--num-evals', type=int, default=5)
   p.add_argument('--num-eval-envs', type=int, default=16)
   p.add_argument('--seed', type=int, default=0)
@@ -499,6 +532,10 @@ def parse(argv=None) -> argparse.Namespace:
   args.variant = de.variant_of(p, args)  # refuses a bad --ppo
   from zsl_jax.policy import config as cfg
   args.ppo_overrides = cfg.parse_overrides(args.ppo)
+  if args.repeats < 1:
+    p.error(f'--repeats must be at least 1, got {args.repeats}')
+  if args.pipeline and args.repeats != 1:
+    p.error('--repeats is for the speed runs, not --pipeline')
   if not args.pipeline:
     v = args.variant
     if v.members != 1 or v.env_options or args.fit_epochs:
@@ -559,13 +596,20 @@ def main(argv=None) -> dict[str, Any]:
     print('| envs | env | compile s | steps/s (train) | steps/s (wall) | '
           'wall to N s | N |\n|---:|---|---:|---:|---:|---:|---:|')
     for row in rows:
-      for name in args.envs.split(','):
-        t = row[name]
-        print(f'| {row["num_envs"]:,} | {name} | {t["compile_s"]:.1f} | '
-              f'{t["sps_train"]:,.0f} | {t["sps_wall"]:,.0f} | '
-              f'{t["wall_to_n_s"]:.1f} | {t["steps"]:,} |')
+      for rep, runs in enumerate(row.get('repeats', [row])):
+        for name in args.envs.split(','):
+          t = runs[name]
+          print(f'| {row["num_envs"]:,} | {name}'
+                f'{f" ({rep + 1})" if "repeats" in row else ""} | '
+                f'{t["compile_s"]:.1f} | {t["sps_train"]:,.0f} | '
+                f'{t["sps_wall"]:,.0f} | {t["wall_to_n_s"]:.1f} | '
+                f'{t["steps"]:,} |')
       print('| | ratios | ' + ', '.join(
-          f'{k} {row[k]:.3f}' for k in row if '_over_' in k) + ' | | | | |')
+          f'{k} {row[k]:.3f}' + (
+              f' ({", ".join(f"{x:.3f}" for x in row[k + "_each"])})'
+              if k + '_each' in row else '')
+          for k in row if '_over_' in k and not k.endswith('_each'))
+          + ' | | | | |')
   if args.out:
     write_json(args.out, result)
   return result

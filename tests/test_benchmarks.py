@@ -79,6 +79,27 @@ def test_ppo_speed_tiny(mods, tmp_path):
     mods['ppo_speed'].parse(['--envs', 'model,nonet'])
 
 
+def test_ppo_speed_repeats_alternate_in_one_process(mods, tmp_path):
+  out = tmp_path / 'speed.json'
+  result = mods['ppo_speed'].main(['--tiny', '--envs', 'model,zero',
+                                   '--repeats', '2', '--out', str(out)])
+  (row,) = json.loads(out.read_text())['rows']
+  first, second = row['repeats']
+  # The second repeat runs the envs in reverse; JSON keeps the run order.
+  assert list(first) == ['model', 'zero'] and list(second) == ['zero', 'model']
+  assert row['model'] == first['model'] and row['zero'] == first['zero']
+  each = [r['model']['sps_train'] / r['zero']['sps_train']
+          for r in (first, second)]
+  assert row['model_over_zero_each'] == pytest.approx(each)
+  assert row['model_over_zero'] == pytest.approx(np.mean(each))
+  for r in (first, second):
+    assert _finite(r['model']['sps_train'], r['zero']['sps_train'])
+  assert result['rows'][0]['model_over_zero'] == row['model_over_zero']
+  for bad in (['--repeats', '0'], ['--pipeline', '--repeats', '2']):
+    with pytest.raises(SystemExit):
+      mods['ppo_speed'].parse(['--tiny', *bad])
+
+
 def test_model_nonet_env_is_the_model_env_without_the_network(mods):
   import jax
   import jax.numpy as jnp

@@ -12,7 +12,8 @@
 # default) against a GEMM; ENVS=model,model_pallas,zero: the GRU step as one
 # Pallas kernel). EXTRA: more ppo_speed.py flags for every robot, TAG a name
 # for them in the files' names (the issue's own PPO settings at 4,096 envs:
-# EXTRA="--rounds 16 --ppo num_minibatches=32 --ppo unroll_length=5" TAG=issue).
+# EXTRA="--rounds 16 --ppo num_minibatches=32 --ppo unroll_length=5" TAG=issue;
+# the ratio's spread within a process: EXTRA="--repeats 3").
 source "$(dirname "$0")/common.sh"
 ROBOTS=${ROBOTS:-hopper ant humanoid}
 NUM_ENVS=${NUM_ENVS:-4096}
@@ -40,13 +41,20 @@ for f in sorted(glob.glob(os.path.join(sys.argv[1], 'ppo_speed_*.json'))):
   for row in res.get('rows', []):
     c = row['ppo_config']
     ppo = f"{c['batch_size']} x {c['num_minibatches']}, {c['unroll_length']}"
-    for e in ENVS:
-      if e not in row:
-        continue
-      ratio = lambda b: (f"{row[e]['sps_train'] / row[b]['sps_train']:.3f}"
-                         if b in row and b != e else '')
-      print(f"| {res['robot']} | {row['num_envs']:,} | {ppo} | {e} | "
-            f"{row[e]['sps_train']:,.0f} | {ratio('zero')} | {ratio('real')} | "
-            f"{row[e]['compile_s']:.0f} |")
+    reps = row.get('repeats', [row])  # --repeats: one line per run
+    for i, runs in enumerate(reps):
+      for e in ENVS:
+        if e not in runs:
+          continue
+        ratio = lambda b: (f"{runs[e]['sps_train'] / runs[b]['sps_train']:.3f}"
+                           if b in runs and b != e else '')
+        print(f"| {res['robot']} | {row['num_envs']:,} | {ppo} | {e}"
+              f"{f' ({i + 1})' if len(reps) > 1 else ''} | "
+              f"{runs[e]['sps_train']:,.0f} | {ratio('zero')} | "
+              f"{ratio('real')} | {runs[e]['compile_s']:.0f} |")
+    for k in row:
+      if k.endswith('_each'):
+        print(f"| {res['robot']} | {row['num_envs']:,} | {ppo} | "
+              f"{k[:-5]}, mean of {len(row[k])} | | {row[k[:-5]]:.3f} | | |")
 PY
 finish

@@ -412,6 +412,19 @@ def test_cli_fit(split, tmp_path, capsys):
   report = json.loads((tmp_path / 'r4' / 'open_loop_error.json').read_text())
   assert report['fit_config']['monitor'] == 'single'
   assert report['fit']['monitor'] == 'single'
+  # A fit that blows up in its first epoch has no epoch to keep: the line
+  # says so (it printed "the model keeps the last epoch, -1").
+  with warnings.catch_warnings():
+    warnings.simplefilter('ignore', RuntimeWarning)
+    rc = cli.main(['fit', '--data', path, '--out', str(tmp_path / 'r5'),
+                   '--epochs', '2', '--batch-size', '16', '--seq-len', '20',
+                   '--hidden', '16', '--windows-per-epoch', '64',
+                   '--no-progress', '--lr', '1e30', '--grad-clip', '1e30',
+                   '--keep', 'last'])
+  line = capsys.readouterr().out
+  assert rc == 0 and 'diverged in epoch 0' in line, line
+  assert 'no epoch finished: the model holds its initial weights' in line
+  assert 'last epoch, -1' not in line
   rc = cli.main(['fit', '--data', path, '--out', str(tmp_path / 'r2'),
                  '--seq-len', '500', '--no-progress'])
   assert rc == 2 and 'seq_len' in capsys.readouterr().err

@@ -241,8 +241,12 @@ def run(args) -> int:
   best = history['best_val']
   best = (f'{best:.4g}' if not ensemble else
           '[' + ', '.join(f'{v:.4g}' for v in best) + ']')
-  kept = ('' if history.get('keep', 'best') == 'best' else
-          f'; the model keeps the last epoch, {history["epochs_run"] - 1}')
+  if not history['epochs_run']:  # diverged in its first epoch
+    kept = '; no epoch finished: the model holds its initial weights'
+  elif history.get('keep', 'best') == 'best':
+    kept = ''
+  else:
+    kept = f'; the model keeps the last epoch, {history["epochs_run"] - 1}'
   print(f'stopped: {history["stop_reason"]}; best epoch '
         f'{history["best_epoch"]} (validation {history["monitor"]} {best})'
         f'{kept}')

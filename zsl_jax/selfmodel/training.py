@@ -775,13 +775,13 @@ def run_fit_loop(members: Members, train, val, fit_config: FitConfig,
     kind = 'self-model fit' if members.k is None else \
         'self-model ensemble fit'
     warnings.warn(f'{kind} {stop_reason}', RuntimeWarning)
-  # With keep='last' no member is held at its first epoch, whatever the
-  # monitor said.
-  stuck = members.first_epoch(early, epoch) if fit_config.keep == 'best' \
-      else None
+  if fit_config.keep == 'best':
+    kept, stuck = best_params, members.first_epoch(early, epoch)
+  else:  # no member is held at its first epoch, whatever the monitor said
+    kept, stuck = params, None
   if stuck:
     warnings.warn(stuck, RuntimeWarning)
-  return best_params if fit_config.keep == 'best' else params, dict(
+  return kept, dict(
       history, best_epoch=early['best_epoch'], best_val=early['best_val'],
       monitor=fit_config.monitor, keep=fit_config.keep,
       stop_reason=stop_reason, resumed_from=resumed_from, step=step,

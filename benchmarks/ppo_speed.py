@@ -44,9 +44,10 @@ env list N times in the one process, every other time in reverse order
 (model, zero, zero, model, ...): a row's ``{a}_over_{b}`` is then the mean
 of the N ratios, each from runs side by side, ``{a}_over_{b}_each`` the N
 ratios and ``repeats`` every run's timing (``row[env]`` stays the first).
-Between processes the ratio at 16,384 envs moves by a few points
-(RESULTS, sessions 69 and 71), so one run a cell does not say which
-robot's model env costs more.
+At 16,384 envs three 9-s runs of halfcheetah in one process gave 0.887
+to 0.996 of the ceiling, mostly the ceiling's own wobble (RESULTS,
+session 72): one short run a cell does not place a robot, and a longer
+``--steps`` (25 s timed: 0.932 and 0.927) narrows it more than repeats.
 
 Each PPO training step collects ``--rounds`` unrolls from every env
 (``batch_size * num_minibatches = rounds * num_envs``); the rest is

@@ -35,7 +35,9 @@ Timing is ours, not brax's ``training/sps`` (inflated when
 ``num_resets_per_eval > 0``): the wall clock between ``train_policy``'s
 progress calls, from the second call on (the first training epoch holds the
 compile). ``sps_wall`` counts the evaluations between epochs;
-``sps_train`` takes brax's own ``eval/walltime`` out. ``compile_s`` is the
+``sps_train`` takes brax's own ``eval/walltime`` out, and
+``sps_train_intervals`` is that rate over each stretch between progress
+calls (``interval_steps`` steps each). ``compile_s`` is the
 time to the second progress call beyond what the steady training rate
 explains (reset, evaluation and training-epoch compiles plus one
 evaluation). ``wall_to_n_s`` is the measured wall clock of the whole
@@ -338,10 +340,17 @@ def timing(rows: list[dict[str, float]], total_s: float) -> dict[str, Any]:
   sps_wall, sps_train = steps / wall, steps / max(wall - eval_s, 1e-9)
   first_steps = rows[1]['step'] - rows[0]['step']
   compile_s = rows[1]['wall_s'] - first_steps / sps_wall
+  # The same rate over each stretch between progress calls: whether a run's
+  # rate wobbles within it (the card) or only between runs.
+  intervals = [(b['step'] - a['step'],
+                b['wall_s'] - a['wall_s'] - (ev(b) - ev(a)))
+               for a, b in zip(rows[1:-1], rows[2:])]
   return {'steps': int(rows[-1]['step']), 'sps_wall': sps_wall,
           'sps_train': sps_train, 'compile_s': compile_s,
           'wall_to_n_s': total_s, 'timed_steps': int(steps),
           'timed_wall_s': wall, 'timed_eval_s': eval_s,
+          'interval_steps': [int(n) for n, _ in intervals],
+          'sps_train_intervals': [n / max(t, 1e-9) for n, t in intervals],
           'final_return': finite(rows[-1].get('eval/episode_reward'))}
 
 

@@ -82,7 +82,8 @@ def test_ppo_speed_tiny(mods, tmp_path):
 def test_ppo_speed_repeats_alternate_in_one_process(mods, tmp_path):
   out = tmp_path / 'speed.json'
   result = mods['ppo_speed'].main(['--tiny', '--envs', 'model,zero',
-                                   '--repeats', '2', '--out', str(out)])
+                                   '--repeats', '2', '--num-evals', '4',
+                                   '--out', str(out)])
   (row,) = json.loads(out.read_text())['rows']
   first, second = row['repeats']
   # The second repeat runs the envs in reverse; JSON keeps the run order.
@@ -92,8 +93,14 @@ def test_ppo_speed_repeats_alternate_in_one_process(mods, tmp_path):
           for r in (first, second)]
   assert row['model_over_zero_each'] == pytest.approx(each)
   assert row['model_over_zero'] == pytest.approx(np.mean(each))
-  for r in (first, second):
-    assert _finite(r['model']['sps_train'], r['zero']['sps_train'])
+  for t in (r[e] for r in (first, second) for e in ('model', 'zero')):
+    assert _finite(t['sps_train'])
+    # Four progress calls: two stretches after the first (compiling) one,
+    # which add up to the timed stretch and its rate.
+    n, sps = t['interval_steps'], t['sps_train_intervals']
+    assert len(n) == len(sps) == 2 and sum(n) == t['timed_steps']
+    assert min(sps) > 0 and sum(n) / sum(
+        k / v for k, v in zip(n, sps)) == pytest.approx(t['sps_train'])
   assert result['rows'][0]['model_over_zero'] == row['model_over_zero']
   for bad in (['--repeats', '0'], ['--pipeline', '--repeats', '2']):
     with pytest.raises(SystemExit):
